@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.18)
+project(rapidadapt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RAPIDADAPT_PYTHON "Build the Python module rapidadapt._core" ON)
+option(RAPIDADAPT_TESTS "Build the C++ tests (ctest)" ON)
+option(RAPIDADAPT_DEV_INPLACE "Copy the built _core module into python/rapidadapt for PYTHONPATH=python use" OFF)
+
+# System libraries come from Debian: libeigen3-dev, libbox2d-dev, libboost-dev, nlohmann-json3-dev.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(box2d 2.4 REQUIRED)
+find_package(Boost 1.71 REQUIRED CONFIG COMPONENTS headers)   # Boost.Math: regularized incomplete beta
+find_package(nlohmann_json 3.9 REQUIRED)
+
+# One C++ library holds all logic; the module, the executable and the tests are thin users of it.
+file(GLOB_RECURSE RAPIDADAPT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
+add_library(rapidadapt STATIC ${RAPIDADAPT_SOURCES})
+add_library(rapidadapt::rapidadapt ALIAS rapidadapt)
+target_include_directories(rapidadapt PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(rapidadapt
+  PUBLIC Eigen3::Eigen box2d::box2d
+  PRIVATE Boost::headers nlohmann_json::nlohmann_json)
+target_compile_definitions(rapidadapt PRIVATE RAPIDADAPT_VERSION="${PROJECT_VERSION}"
+                                              RAPIDADAPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(rapidadapt PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(rapidadapt PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+
+add_executable(rapidadapt-run ${PROJECT_SOURCE_DIR}/cpp/apps/rapidadapt_run.cpp)
+target_link_libraries(rapidadapt-run PRIVATE rapidadapt)
+
+if(RAPIDADAPT_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  file(GLOB RAPIDADAPT_BINDINGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bindings/*.cpp)
+  pybind11_add_module(_core ${RAPIDADAPT_BINDINGS})
+  target_link_libraries(_core PRIVATE rapidadapt)
+  if(RAPIDADAPT_DEV_INPLACE)
+    add_custom_command(TARGET _core POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_core> ${PROJECT_SOURCE_DIR}/python/rapidadapt/)
+  endif()
+endif()
+
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION rapidadapt)
+  install(TARGETS rapidadapt-run RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/arenas/ DESTINATION rapidadapt/arenas FILES_MATCHING PATTERN "*.json")
+endif()
+
+if(RAPIDADAPT_TESTS)
+  enable_testing()
+  find_package(doctest 2.4 REQUIRED)
+  add_library(rapidadapt_doctest_main OBJECT ${PROJECT_SOURCE_DIR}/tests/cpp/doctest_main.cpp)
+  target_link_libraries(rapidadapt_doctest_main PUBLIC doctest::doctest)
+  file(GLOB RAPIDADAPT_CPP_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  foreach(test_source ${RAPIDADAPT_CPP_TESTS})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    add_executable(${test_name} ${test_source})
+    target_link_libraries(${test_name} PRIVATE rapidadapt rapidadapt_doctest_main nlohmann_json::nlohmann_json)
+    target_compile_definitions(${test_name} PRIVATE RAPIDADAPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_test(NAME ${test_name} COMMAND ${test_name})
+  endforeach()
+endif()

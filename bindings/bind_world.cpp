@@ -1,0 +1,5 @@
+#include "bindings.hpp"
+
+namespace rapidadapt::bindings {
+void bind_world(pybind11::module_& /*m*/) {}
+}

@@ -1,0 +1,9 @@
+"""rapidadapt: rapid behavior adaptation from teleoperation demonstrations.
+
+The C++ core (``rapidadapt._core``) holds all logic; this package re-exports it and adds the
+experiments, plots and command line.
+"""
+from . import _core
+from ._core import *  # noqa: F401,F403  (the public C++ API, 1:1)
+
+__version__: str = _core.__version__
