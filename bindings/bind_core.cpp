@@ -1,5 +1,319 @@
+// Python bindings of the core: confidence, keeping rules, evidence stores, learners, measures.
+// Thin: argument conversion and Python conveniences only; every rule lives in the C++ library.
+#include <cmath>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
 #include "bindings.hpp"
+#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/evidence_store.hpp"
+#include "rapidadapt/measures.hpp"
+#include "rapidadapt/policy_learner.hpp"
+#include "rapidadapt/preference_learner.hpp"
+
+namespace py = pybind11;
 
 namespace rapidadapt::bindings {
-void bind_core(pybind11::module_& /*m*/) {}
+namespace {
+
+py::object evicted_or_none(int evicted) { return evicted < 0 ? py::none() : py::cast(evicted); }
+
+std::string verdict_repr(const Verdict& v) {
+  return "Verdict(kept=" + std::string(v.kept ? "True" : "False") + ", change=" +
+         py::repr(py::float_(v.change)).cast<std::string>() + ", evicted=" +
+         py::repr(evicted_or_none(v.evicted)).cast<std::string>() + ", guarded=" + (v.guarded ? "True" : "False") + ")";
 }
+
+py::array confidence_py(const py::handle& alpha, double u) {
+  auto a = float_array(alpha, "alpha");
+  if (a.ndim() == 1) return py::cast(confidence(Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0)), u));
+  require_ndim(a, 2, "alpha", "(m,) or (N, m)");
+  Eigen::Map<const RowMatrixXd> rows(a.data(), a.shape(0), a.shape(1));
+  RowMatrixXd out(rows.rows(), rows.cols());
+  Eigen::VectorXd row_out(rows.cols());
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+    confidence(rows.row(r).transpose(), u, row_out);
+    out.row(r) = row_out.transpose();
+  }
+  return py::cast(out);
+}
+
+py::array confidence_change_py(const py::handle& alpha, const py::handle& j, double u) {
+  auto a = float_array(alpha, "alpha");
+  if (a.ndim() == 1) {
+    if (!py::isinstance<py::int_>(j)) throw py::type_error("j must be an int when alpha has shape (m,)");
+    return py::cast(confidence_change(Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0)), j.cast<int>(), u));
+  }
+  require_ndim(a, 2, "alpha", "(m,) or (N, m)");
+  Eigen::Map<const RowMatrixXd> rows(a.data(), a.shape(0), a.shape(1));
+  Eigen::VectorXi js = py::isinstance<py::int_>(j) ? Eigen::VectorXi::Constant(rows.rows(), j.cast<int>())
+                                                   : int_vector(j, "j");
+  if (js.size() != rows.rows()) {
+    throw py::value_error("j must be an int or have shape (N,) = (" + std::to_string(rows.rows()) + ",); got (" +
+                          std::to_string(js.size()) + ",)");
+  }
+  RowMatrixXd out(rows.rows(), rows.cols());
+  Eigen::VectorXd row_out(rows.cols());
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+    confidence_change(rows.row(r).transpose(), js[r], u, row_out);
+    out.row(r) = row_out.transpose();
+  }
+  return py::cast(out);
+}
+
+void bind_rules(py::module_& m) {
+  py::class_<SignificanceConfig>(m, "SignificanceConfig", "The thesis' keeping rule: keep a datum when E >= theta.")
+      .def(py::init([](double theta, double u, const std::string& criterion, bool liveness, const std::string& forget,
+                       int capacity, const std::string& estimator) {
+             SignificanceConfig c{theta, u, parse_criterion(criterion), liveness, parse_forget(forget), capacity,
+                                  parse_estimator(estimator)};
+             validate(c);
+             return c;
+           }),
+           py::kw_only(), py::arg("theta") = 1e-6, py::arg("u") = 0.5, py::arg("criterion") = "decision",
+           py::arg("liveness") = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
+           py::arg("estimator") = "mean")
+      .def_readonly("theta", &SignificanceConfig::theta)
+      .def_readonly("u", &SignificanceConfig::u)
+      .def_property_readonly("criterion", [](const SignificanceConfig& c) { return to_string(c.criterion); })
+      .def_readonly("liveness", &SignificanceConfig::liveness)
+      .def_property_readonly("forget", [](const SignificanceConfig& c) { return to_string(c.forget); })
+      .def_readonly("capacity", &SignificanceConfig::capacity)
+      .def_property_readonly("estimator", [](const SignificanceConfig& c) { return to_string(c.estimator); })
+      .def("__repr__", [](const SignificanceConfig& c) { return describe(c); })
+      .def("__eq__", [](const SignificanceConfig& a, const SignificanceConfig& b) { return describe(a) == describe(b); });
+
+  py::class_<KeepAll>(m, "KeepAll", "Baseline: every datum is counted (Eq. 3.4/3.5).")
+      .def(py::init([](const std::string& estimator) { return KeepAll{parse_estimator(estimator)}; }), py::kw_only(),
+           py::arg("estimator") = "mean")
+      .def_property_readonly("estimator", [](const KeepAll& r) { return to_string(r.estimator); })
+      .def("__repr__", [](const KeepAll& r) { return describe(r); })
+      .def("__eq__", [](const KeepAll& a, const KeepAll& b) { return describe(a) == describe(b); });
+
+  py::class_<Window>(m, "Window", "Baseline: the last n data are kept.")
+      .def(py::init([](int n, const std::string& estimator) {
+             Window w{n, parse_estimator(estimator)};
+             validate(w);
+             return w;
+           }),
+           py::arg("n"), py::kw_only(), py::arg("estimator") = "mean")
+      .def_readonly("n", &Window::n)
+      .def_property_readonly("estimator", [](const Window& r) { return to_string(r.estimator); })
+      .def("__repr__", [](const Window& r) { return describe(r); })
+      .def("__eq__", [](const Window& a, const Window& b) { return describe(a) == describe(b); });
+
+  py::class_<Forgetting>(m, "Forgetting", "Baseline: counts decay by `decay` before each datum is added.")
+      .def(py::init([](double decay, const std::string& estimator) {
+             Forgetting f{decay, parse_estimator(estimator)};
+             validate(f);
+             return f;
+           }),
+           py::arg("decay"), py::kw_only(), py::arg("estimator") = "mean")
+      .def_readonly("decay", &Forgetting::decay)
+      .def_property_readonly("estimator", [](const Forgetting& r) { return to_string(r.estimator); })
+      .def("__repr__", [](const Forgetting& r) { return describe(r); })
+      .def("__eq__", [](const Forgetting& a, const Forgetting& b) { return describe(a) == describe(b); });
+}
+
+void bind_store(py::module_& m) {
+  py::class_<Verdict>(m, "Verdict", "What a store did with one offered datum.")
+      .def_readonly("kept", &Verdict::kept)
+      .def_readonly("change", &Verdict::change, "E, the change of confidence (NaN for baselines)")
+      .def_property_readonly("evicted", [](const Verdict& v) { return evicted_or_none(v.evicted); })
+      .def_readonly("guarded", &Verdict::guarded, "kept by the liveness guard although E < theta")
+      .def("__repr__", &verdict_repr);
+
+  py::class_<EvidenceStore>(m, "EvidenceStore", "One store of kept data over m behaviors (DESIGN 4.4).")
+      .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
+      .def("offer", &EvidenceStore::offer, py::arg("j"))
+      .def("offer_batch",
+           [](EvidenceStore& s, const py::handle& js) {
+             const Eigen::VectorXi j = int_vector(js, "j");
+             for (Eigen::Index i = 0; i < j.size(); ++i) check_behavior_index(j[i], s.behaviors());
+             Eigen::Array<bool, Eigen::Dynamic, 1> kept(j.size()), guarded(j.size());
+             Eigen::VectorXd change(j.size());
+             Eigen::VectorXi evicted(j.size());
+             for (Eigen::Index i = 0; i < j.size(); ++i) {
+               const Verdict v = s.offer(j[i]);
+               kept[i] = v.kept;
+               guarded[i] = v.guarded;
+               change[i] = v.change;
+               evicted[i] = v.evicted;
+             }
+             py::dict d;
+             d["kept"] = kept;
+             d["change"] = change;
+             d["evicted"] = evicted;
+             d["guarded"] = guarded;
+             return d;
+           },
+           py::arg("j"), "Offer a sequence; returns arrays kept, change, evicted (-1: none), guarded.")
+      .def("counts", [](const EvidenceStore& s) { return Eigen::VectorXd(s.counts()); })
+      .def_property_readonly("total", &EvidenceStore::total)
+      .def_property_readonly("behaviors", &EvidenceStore::behaviors)
+      .def_property_readonly("offers", &EvidenceStore::offers)
+      .def_property_readonly("rule", &EvidenceStore::rule)
+      .def("data",
+           [](const EvidenceStore& s) {
+             Eigen::Matrix<long long, Eigen::Dynamic, 2, Eigen::RowMajor> out(static_cast<Eigen::Index>(s.data().size()), 2);
+             for (std::size_t i = 0; i < s.data().size(); ++i) {
+               out(static_cast<Eigen::Index>(i), 0) = s.data()[i].behavior;
+               out(static_cast<Eigen::Index>(i), 1) = s.data()[i].offer;
+             }
+             return out;
+           },
+           "Kept data in arrival order as an (n, 2) array of (behavior, offer index).")
+      .def("clear", &EvidenceStore::clear)
+      .def("__len__", [](const EvidenceStore& s) { return static_cast<std::size_t>(std::llround(s.total())); })
+      .def("__repr__", [](const EvidenceStore& s) {
+        return "EvidenceStore(m=" + std::to_string(s.behaviors()) + ", rule=" + describe(s.rule()) +
+               ", total=" + py::repr(py::float_(s.total())).cast<std::string>() + ")";
+      });
+}
+
+py::dict preference_trace(const PreferenceTrace& t) {
+  py::dict d;
+  d["kept"] = t.kept;
+  d["guarded"] = t.guarded;
+  d["change"] = t.change;
+  d["evicted"] = t.evicted;
+  d["choice"] = t.choice;
+  d["prior"] = t.prior;
+  d["stored"] = t.stored;
+  return d;
+}
+
+void bind_preference(py::module_& m) {
+  py::class_<PreferenceLearner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
+      .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
+      .def("observe", &PreferenceLearner::observe, py::arg("b"))
+      .def("observe_batch",
+           [](PreferenceLearner& l, const py::handle& b) { return preference_trace(l.observe_sequence(int_vector(b, "b"))); },
+           py::arg("b"),
+           "Observe a whole sequence; returns arrays kept, guarded, change, evicted, choice, prior (N, m), stored.")
+      .def("prior", [](const PreferenceLearner& l) { return Eigen::VectorXd(l.prior()); })
+      .def("counts", [](const PreferenceLearner& l) { return Eigen::VectorXd(l.counts()); })
+      .def("choice", &PreferenceLearner::choice)
+      .def_property_readonly("store", &PreferenceLearner::store, py::return_value_policy::reference_internal)
+      .def_property_readonly("behaviors", &PreferenceLearner::behaviors)
+      .def_property_readonly("rule", [](const PreferenceLearner& l) { return l.store().rule(); })
+      .def("__repr__", [](const PreferenceLearner& l) {
+        return "PreferenceLearner(m=" + std::to_string(l.behaviors()) + ", rule=" + describe(l.store().rule()) + ")";
+      });
+}
+
+Eigen::VectorXi checked_states(const PolicyLearner& l, const py::handle& states) {
+  Eigen::VectorXi s = int_vector(states, "states");
+  if (s.size() != l.sensors()) {
+    throw py::value_error("states must have shape (" + std::to_string(l.sensors()) + ",), one state per sensor; got (" +
+                          std::to_string(s.size()) + ",)");
+  }
+  return s;
+}
+
+py::dict policy_trace(const PolicyTrace& t) {
+  py::dict d;
+  d["prior_kept"] = t.prior_kept;
+  d["prior_change"] = t.prior_change;
+  d["kept"] = t.kept;
+  d["change"] = t.change;
+  d["evicted"] = t.evicted;
+  d["posterior"] = t.posterior;
+  d["stored"] = t.stored;
+  return d;
+}
+
+void bind_policy(py::module_& m) {
+  py::class_<PolicyVerdict>(m, "PolicyVerdict", "Verdicts of one observation: the prior store's and each sensor's.")
+      .def_readonly("prior", &PolicyVerdict::prior)
+      .def_readonly("sensors", &PolicyVerdict::sensors)
+      .def("__repr__", [](const PolicyVerdict& v) {
+        return "PolicyVerdict(prior=" + verdict_repr(v.prior) + ", sensors=<" + std::to_string(v.sensors.size()) + ">)";
+      });
+
+  py::class_<PolicyLearner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
+      .def(py::init<int, std::vector<int>, KeepingRule>(), py::arg("m"), py::arg("sensor_states"),
+           py::arg("rule") = KeepingRule{SignificanceConfig{}})
+      .def("observe",
+           [](PolicyLearner& l, const py::handle& states, int b) { return l.observe(checked_states(l, states).data(), b); },
+           py::arg("states"), py::arg("b"))
+      .def("observe_batch",
+           [](PolicyLearner& l, const py::handle& states, const py::handle& b) {
+             return policy_trace(l.observe_sequence(int_matrix(states, "states"), int_vector(b, "b")));
+           },
+           py::arg("states"), py::arg("b"),
+           "Observe a whole sequence; returns arrays prior_kept, prior_change, kept, change, evicted (N, n_sensors), "
+           "posterior (N, m), stored.")
+      .def("prior", [](const PolicyLearner& l) { return Eigen::VectorXd(l.prior()); })
+      .def("cpt", [](const PolicyLearner& l, int i) { return RowMatrixXd(l.cpt(i)); }, py::arg("i"))
+      .def("posterior",
+           [](const PolicyLearner& l, const py::handle& states) {
+             Eigen::VectorXd out(l.behaviors());
+             l.posterior(checked_states(l, states).data(), out.data());
+             return out;
+           },
+           py::arg("states"))
+      .def("posterior_soft",
+           [](const PolicyLearner& l, const std::vector<py::object>& lambdas) {
+             std::vector<Eigen::VectorXd> v;
+             for (std::size_t i = 0; i < lambdas.size(); ++i) v.push_back(float_vector(lambdas[i], "lambdas[" + std::to_string(i) + "]"));
+             return l.posterior_soft(v);
+           },
+           py::arg("lambdas"))
+      .def("posterior_batch", [](const PolicyLearner& l, const py::handle& s) { return l.posterior_batch(int_matrix(s, "states")); },
+           py::arg("states"))
+      .def("act", [](const PolicyLearner& l, const py::handle& states) { return l.act(checked_states(l, states).data()); },
+           py::arg("states"))
+      .def("store", &PolicyLearner::store, py::arg("i"), py::arg("d"), py::return_value_policy::reference_internal)
+      .def_property_readonly("prior_store", &PolicyLearner::prior_store, py::return_value_policy::reference_internal)
+      .def_property_readonly("stored", &PolicyLearner::stored)
+      .def_property_readonly("behaviors", &PolicyLearner::behaviors)
+      .def_property_readonly("sensors", &PolicyLearner::sensors)
+      .def_property_readonly("sensor_states", &PolicyLearner::sensor_states)
+      .def_property_readonly("rule", &PolicyLearner::rule)
+      .def("__repr__", [](const PolicyLearner& l) {
+        return "PolicyLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
+               ", rule=" + describe(l.rule()) + ")";
+      });
+}
+
+void bind_measures(py::module_& m) {
+  m.def("adaptation_ticks",
+        [](const py::handle& choice, long begin, long end, int label) {
+          return adaptation_ticks(int_vector(choice, "choice"), begin, end, label);
+        },
+        py::arg("choice"), py::arg("begin"), py::arg("end"), py::arg("label"),
+        "Ticks from the switch at `begin` until choice == label for good within [begin, end); -1: never.");
+  m.def("ticks_to_reach",
+        [](const py::handle& p, long begin, long end, double level) {
+          return ticks_to_reach(float_vector(p, "probability"), begin, end, level);
+        },
+        py::arg("probability"), py::arg("begin"), py::arg("end"), py::arg("level") = 0.95);
+  m.def("settle_ticks",
+        [](const py::handle& kept, const py::handle& taught, long begin, long end, int label) {
+          auto k = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(kept);
+          if (!k || k.ndim() != 1) throw py::value_error("kept must be a boolean array of shape (n,)");
+          Eigen::Array<bool, Eigen::Dynamic, 1> kb = Eigen::Map<const Eigen::Array<bool, Eigen::Dynamic, 1>>(k.data(), k.shape(0));
+          return settle_ticks(kb, int_vector(taught, "taught"), begin, end, label);
+        },
+        py::arg("kept"), py::arg("taught"), py::arg("begin"), py::arg("end"), py::arg("label"));
+  m.def("rapidness", &rapidness, py::arg("switch_interval"), py::arg("adaptation_time"));
+}
+
+}  // namespace
+
+void bind_core(py::module_& m) {
+  m.def("confidence", &confidence_py, py::arg("alpha"), py::arg("u"),
+        "C_k = P(w_k >= 1 - u) under Dir(alpha), for every k; alpha of shape (m,) or (N, m).");
+  m.def("confidence_change", &confidence_change_py, py::arg("alpha"), py::arg("j"), py::arg("u"),
+        "The exact change of every C_k when alpha_j -> alpha_j + 1; alpha (m,) with int j, or (N, m) with j int or (N,).");
+  bind_rules(m);
+  bind_store(m);
+  bind_preference(m);
+  bind_policy(m);
+  bind_measures(m);
+}
+
+}  // namespace rapidadapt::bindings

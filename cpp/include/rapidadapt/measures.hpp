@@ -1,0 +1,21 @@
+#pragma once
+// The measures of DESIGN 9, on per-tick series. A teaching period is the tick range
+// [begin, end) during which the teacher demonstrates `label`; its switch is at tick `begin`.
+// Results count ticks (multiply by the control period for seconds); -1 means "never".
+#include <Eigen/Core>
+
+namespace rapidadapt {
+
+// Adaptation: the number of ticks from the switch until the choice is `label` and stays so up to
+// the end of the period, i.e. (first i such that choice[i..end) == label) - begin + 1.
+long adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& choice, long begin, long end, int label);
+// Ticks until probability[i] >= level for the first time within the period (+1, as above).
+long ticks_to_reach(const Eigen::Ref<const Eigen::VectorXd>& probability, long begin, long end, double level);
+// Settling: ticks until the last datum of `label` that was kept within the period (+1).
+long settle_ticks(const Eigen::Ref<const Eigen::Array<bool, Eigen::Dynamic, 1>>& kept,
+                  const Eigen::Ref<const Eigen::VectorXi>& taught, long begin, long end, int label);
+// Rapidness: the time between the user's changes over the adaptation time (infinite adaptation
+// time gives 0: no adaptation at all).
+double rapidness(double switch_interval, double adaptation_time);
+
+}  // namespace rapidadapt

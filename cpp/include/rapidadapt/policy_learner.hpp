@@ -1,0 +1,82 @@
+#pragma once
+// The policy learner of thesis chapter 4 (DESIGN 4.6): the behavior store of the preference
+// learner for the prior P(B), plus one evidence store per sensor proposition (sensor i, state d)
+// over behaviors. Observing (s, b) offers b to the store (i, s_i) of every sensor, each judged on
+// its own; CPT_i[b, d] = P(S_i = d | B = b) follows the kept counts n_{i,d,b}.
+// The posterior is Bel(B) = beta pi(B) prod_i lambda_i(B), lambda_i(B) = CPT_i lambda(s_i)
+// (Eq. 3.2/3.3). observe() and posterior() allocate nothing.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rapidadapt/evidence_store.hpp"
+
+namespace rapidadapt {
+
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXb = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct PolicyVerdict {
+  Verdict prior;
+  std::vector<Verdict> sensors;  // one per sensor, for the store (i, s_i)
+};
+
+struct PolicyTrace {
+  Eigen::Array<bool, Eigen::Dynamic, 1> prior_kept;
+  Eigen::VectorXd prior_change;
+  RowMatrixXb kept;        // (N, n_sensors)
+  RowMatrixXd change;      // (N, n_sensors)
+  RowMatrixXi evicted;     // (N, n_sensors), -1 for none
+  RowMatrixXd posterior;   // (N, m): Bel(B | s) after each datum
+  Eigen::VectorXd stored;  // all kept data (prior store + proposition stores) after each datum
+};
+
+class PolicyLearner {
+ public:
+  // m >= 2 behaviors; sensor_states[i] >= 2 states of sensor i (at least one sensor).
+  PolicyLearner(int m, std::vector<int> sensor_states, KeepingRule rule = SignificanceConfig{});
+
+  // states: one state per sensor. Throws std::invalid_argument on a bad state or behavior.
+  const PolicyVerdict& observe(const int* states, int b);
+  PolicyTrace observe_sequence(const Eigen::Ref<const RowMatrixXi>& states,
+                               const Eigen::Ref<const Eigen::VectorXi>& behaviors);
+
+  int behaviors() const { return prior_store_.behaviors(); }
+  int sensors() const { return static_cast<int>(sensor_states_.size()); }
+  const std::vector<int>& sensor_states() const { return sensor_states_; }
+  const KeepingRule& rule() const { return prior_store_.rule(); }
+
+  const Eigen::VectorXd& prior() const { return prior_; }
+  const RowMatrixXd& cpt(int i) const;  // (m, sensor_states[i]); rows sum to one
+  const EvidenceStore& prior_store() const { return prior_store_; }
+  const EvidenceStore& store(int i, int d) const;
+  EvidenceStore& mutable_prior_store() { return prior_store_; }  // for checkpoints; refresh() after
+  EvidenceStore& mutable_store(int i, int d);
+  void refresh();
+  double stored() const;  // kept data over all stores
+
+  // Bel(B | hard evidence s) into out (m entries). Validates the states.
+  void posterior(const int* states, double* out) const;
+  // Bel(B | soft evidence): lambdas[i] is the likelihood vector over sensor i's states.
+  Eigen::VectorXd posterior_soft(const std::vector<Eigen::VectorXd>& lambdas) const;
+  RowMatrixXd posterior_batch(const Eigen::Ref<const RowMatrixXi>& states) const;
+  int act(const int* states) const;  // argmax Bel, lowest index on ties
+
+  void check_states(const int* states) const;
+
+ private:
+  int store_index(int i, int d) const { return offsets_[static_cast<std::size_t>(i)] + d; }
+  void refresh_cpt(int i);
+  void posterior_unchecked(const int* states, double* out) const;
+
+  std::vector<int> sensor_states_;
+  std::vector<int> offsets_;
+  EvidenceStore prior_store_;
+  std::vector<EvidenceStore> stores_;
+  Eigen::VectorXd prior_;
+  std::vector<RowMatrixXd> cpts_;
+  PolicyVerdict verdict_;
+};
+
+}  // namespace rapidadapt

@@ -1,0 +1,54 @@
+#include "rapidadapt/measures.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace rapidadapt {
+namespace {
+
+void check_period(long begin, long end, Eigen::Index size) {
+  if (begin < 0 || end > size || begin >= end) {
+    throw std::invalid_argument("teaching period [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") is not allowed: it must satisfy 0 <= begin < end <= " + std::to_string(size));
+  }
+}
+
+}  // namespace
+
+long adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& choice, long begin, long end, int label) {
+  check_period(begin, end, choice.size());
+  long first = end;  // walking back from the end: where the final run of `label` starts
+  while (first > begin && choice[first - 1] == label) --first;
+  return first == end ? -1 : first - begin + 1;
+}
+
+long ticks_to_reach(const Eigen::Ref<const Eigen::VectorXd>& probability, long begin, long end, double level) {
+  check_period(begin, end, probability.size());
+  for (long i = begin; i < end; ++i) {
+    if (probability[i] >= level) return i - begin + 1;
+  }
+  return -1;
+}
+
+long settle_ticks(const Eigen::Ref<const Eigen::Array<bool, Eigen::Dynamic, 1>>& kept,
+                  const Eigen::Ref<const Eigen::VectorXi>& taught, long begin, long end, int label) {
+  if (kept.size() != taught.size()) {
+    throw std::invalid_argument("kept and taught must have the same length; got " + std::to_string(kept.size()) +
+                                " and " + std::to_string(taught.size()));
+  }
+  check_period(begin, end, kept.size());
+  for (long i = end - 1; i >= begin; --i) {
+    if (kept[i] && taught[i] == label) return i - begin + 1;
+  }
+  return -1;
+}
+
+double rapidness(double switch_interval, double adaptation_time) {
+  if (!(switch_interval > 0.0) || std::isnan(adaptation_time) || adaptation_time <= 0.0) {
+    throw std::invalid_argument("rapidness needs switch_interval > 0 and adaptation_time > 0 (or inf)");
+  }
+  return std::isinf(adaptation_time) ? 0.0 : switch_interval / adaptation_time;
+}
+
+}  // namespace rapidadapt

@@ -1,0 +1,51 @@
+#include "rapidadapt/preference_learner.hpp"
+
+#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/estimator.hpp"
+
+namespace rapidadapt {
+
+PreferenceLearner::PreferenceLearner(int m, KeepingRule rule) : store_(m, std::move(rule)), prior_(m) {
+  refresh();
+}
+
+Verdict PreferenceLearner::observe(int b) {
+  const Verdict verdict = store_.offer(b);
+  refresh();
+  return verdict;
+}
+
+void PreferenceLearner::refresh() { estimate_distribution(store_.counts(), estimator_of(store_.rule()), prior_); }
+
+int PreferenceLearner::choice() const {
+  Eigen::Index best;
+  prior_.maxCoeff(&best);
+  return static_cast<int>(best);
+}
+
+PreferenceTrace PreferenceLearner::observe_sequence(const Eigen::Ref<const Eigen::VectorXi>& behaviors) {
+  const Eigen::Index n = behaviors.size();
+  // Validate the whole sequence first, so a bad datum late in it leaves the learner untouched.
+  for (Eigen::Index i = 0; i < n; ++i) check_behavior_index(behaviors[i], this->behaviors());
+  PreferenceTrace t;
+  t.kept.resize(n);
+  t.guarded.resize(n);
+  t.change.resize(n);
+  t.evicted.resize(n);
+  t.choice.resize(n);
+  t.prior.resize(n, this->behaviors());
+  t.stored.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Verdict v = observe(behaviors[i]);
+    t.kept[i] = v.kept;
+    t.guarded[i] = v.guarded;
+    t.change[i] = v.change;
+    t.evicted[i] = v.evicted;
+    t.choice[i] = choice();
+    t.prior.row(i) = prior_.transpose();
+    t.stored[i] = store_.total();
+  }
+  return t;
+}
+
+}  // namespace rapidadapt
