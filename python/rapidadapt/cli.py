@@ -1,0 +1,52 @@
+"""The `rapidadapt` command (also `python -m rapidadapt`)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import signal_experiment
+
+
+def _signal(args: argparse.Namespace) -> int:
+    result = signal_experiment.run(rate_hz=args.rate, period_s=args.period, theta=args.theta, u=args.u,
+                                   criterion=args.criterion)
+    if args.json:
+        print(json.dumps([s.__dict__ for s in result.switches], indent=1, default=str))
+    else:
+        print(signal_experiment.format_table(result))
+    if args.out:
+        for path in signal_experiment.write_outputs(result, args.out):
+            print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rapidadapt", description="Rapid behavior adaptation experiments.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sig = sub.add_parser("signal", help="the thesis' preference-switching scenario at signal level (no world)")
+    sig.add_argument("--rate", type=float, default=20.0, help="observations per second (default 20)")
+    sig.add_argument("--period", type=float, default=60.0, help="seconds each behavior is taught (default 60)")
+    sig.add_argument("--theta", type=float, default=1e-6, help="significance threshold, 0 < theta < 1 (default 1e-6)")
+    sig.add_argument("--u", type=float, default=0.5, help="integration limit, 0 < u <= 0.5 (default 0.5)")
+    sig.add_argument("--criterion", choices=["decision", "observed"], default="decision")
+    sig.add_argument("--out", default="results/signal", help="folder for the CSV and plot ('' to skip)")
+    sig.add_argument("--json", action="store_true", help="print the results as JSON instead of a table")
+    sig.set_defaults(handler=_signal)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
+        argv = ["signal", *argv]  # the signal experiment is the default command for now
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except ValueError as error:
+        print(f"rapidadapt: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""confidence / confidence_change against independent references: scipy's betainc where the
+difference is well conditioned, mpmath at 50 digits everywhere (down to 1e-300, alpha up to 1e6)."""
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+from scipy.special import betainc
+
+import rapidadapt as ra
+
+mp.mp.dps = 50
+
+
+def reference_change(alpha, j, u):
+    """dC_k in high precision from the incomplete-beta recurrence, not from our code path."""
+    a = [mp.mpf(float(v)) for v in alpha]
+    total = sum(a)
+    x, y = 1 - mp.mpf(float(u)), mp.mpf(float(u))
+    out = []
+    for k, ak in enumerate(a):
+        bk = total - ak
+        log_term = ak * mp.log(x) + bk * mp.log(y) - (mp.loggamma(ak) + mp.loggamma(bk) - mp.loggamma(ak + bk))
+        out.append(mp.exp(log_term) / ak if k == j else -mp.exp(log_term) / bk)
+    return out
+
+
+def test_closed_form_equals_betainc_differences_where_well_conditioned():
+    rng = np.random.default_rng(1)
+    checked = 0
+    for _ in range(500):
+        m = int(rng.integers(2, 10))
+        alpha = rng.uniform(0.5, 40.0, m)
+        u = float(rng.uniform(0.05, 0.5))
+        j = int(rng.integers(m))
+        rest = alpha.sum() - alpha
+        # C_k = 1 - I_{1-u}(a, b) = I_u(b, a), evaluated directly so that no digit is lost before
+        # the difference; the difference itself is trusted only where it keeps >= 10 digits.
+        before = betainc(rest, alpha, u)
+        bumped = alpha.copy()
+        bumped[j] += 1
+        after = betainc(bumped.sum() - bumped, bumped, u)
+        diff = after - before
+        ours = ra.confidence_change(alpha, j, u)
+        good = np.abs(diff) > 1e-6 * np.maximum(before, after)
+        np.testing.assert_allclose(ours[good], diff[good], rtol=1e-7)
+        checked += good.sum()
+    assert checked > 1000
+
+
+@pytest.mark.parametrize("m", [2, 3, 8, 64])
+def test_closed_form_is_exact_to_1e12_against_mpmath(m):
+    rng = np.random.default_rng(m)
+    worst, counted = 0.0, 0
+    for trial in range(120):
+        scale = 10 ** rng.uniform(0, 6)
+        alpha = np.floor(rng.uniform(0, scale, m)) + 1 if trial % 2 else rng.uniform(1e-3, scale, m)
+        u = [0.5, 0.3, 0.1, 0.02][trial % 4]
+        j = int(rng.integers(m))
+        ours = ra.confidence_change(alpha, j, u)
+        for k, ref in enumerate(reference_change(alpha, j, u)):
+            if abs(ref) < mp.mpf("1e-300"):
+                assert abs(ours[k]) < 1e-290
+                continue
+            worst = max(worst, float(abs((ours[k] - ref) / ref)))
+            counted += 1
+    assert counted > 0
+    assert worst < 1e-12
+
+
+def test_extreme_alpha_and_tiny_changes():
+    cases = [
+        ([1e6, 1e6], 0, 0.5),
+        ([1e6, 999_000.0, 3.0], 1, 0.5),
+        ([400.0, 1.0, 1.0], 0, 0.5),
+        ([2000.0, 1.0], 0, 0.3),
+        ([3.0, 5e5, 7.0, 1e6], 2, 0.02),
+    ]
+    for alpha, j, u in cases:
+        ours = ra.confidence_change(np.array(alpha), j, u)
+        for k, ref in enumerate(reference_change(alpha, j, u)):
+            if abs(ref) >= mp.mpf("1e-300"):
+                assert float(abs((ours[k] - ref) / ref)) < 1e-12, (alpha, j, u, k)
+
+
+def test_difference_of_confidences_loses_what_the_closed_form_keeps():
+    alpha = np.array([400.0, 1.0, 1.0])
+    bumped = alpha + np.array([1.0, 0, 0])
+    assert ra.confidence(bumped, 0.5)[0] - ra.confidence(alpha, 0.5)[0] == 0.0
+    change = ra.confidence_change(alpha, 0, 0.5)[0]
+    assert change == pytest.approx(math.ldexp(401.0, -402), rel=1e-14)  # analytic, ~3.9e-119
+
+
+def test_confidence_against_scipy_and_mpmath():
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        m = int(rng.integers(2, 12))
+        alpha = rng.uniform(0.3, 50.0, m)
+        u = float(rng.uniform(0.01, 0.5))
+        ours = ra.confidence(alpha, u)
+        np.testing.assert_allclose(ours, betainc(alpha.sum() - alpha, alpha, u), rtol=1e-12, atol=1e-300)
+    for alpha, u in (([1e6, 1e6], 0.5), ([5e5, 5e5 + 2000.0, 10.0], 0.5), ([3e5, 7e5], 0.3)):
+        a = np.array(alpha)
+        ours = ra.confidence(a, u)
+        for k in range(len(a)):
+            ref = beta_cdf_by_quadrature(a.sum() - a[k], a[k], u)
+            if ref > mp.mpf("1e-300"):
+                assert float(abs((ours[k] - ref) / ref)) < 1e-11, (alpha, k)
+            else:
+                assert ours[k] < 1e-290
+
+
+def beta_cdf_by_quadrature(p, q, u):
+    """I_u(p, q) = integral_0^u of the Beta(p, q) density, by mpmath quadrature on a grid of
+    widths around the (sharp, for large p and q) peak; independent of every incomplete-beta code."""
+    p, q, u = mp.mpf(float(p)), mp.mpf(float(q)), mp.mpf(float(u))
+    log_norm = mp.loggamma(p + q) - mp.loggamma(p) - mp.loggamma(q)
+    density = lambda t: mp.exp(log_norm + (p - 1) * mp.log(t) + (q - 1) * mp.log1p(-t))
+    mode = (p - 1) / (p + q - 2)
+    sigma = mp.sqrt(p * q / (p + q) ** 3)
+    points = sorted({mp.mpf(0)} | {t for t in (mode + s * sigma for s in range(-60, 61, 2)) if 0 < t < u} | {u})
+    return mp.quad(density, points)
+
+
+def test_properties_sum_sign_and_permutation():
+    alpha = np.array([4.0, 9.0])
+    assert ra.confidence(alpha, 0.5).sum() == pytest.approx(1.0, abs=1e-15)
+    alpha = np.array([3.0, 1.5, 7.0, 2.0])
+    change = ra.confidence_change(alpha, 2, 0.4)
+    assert change[2] > 0 and (np.delete(change, 2) < 0).all()
+    perm = np.array([2, 0, 3, 1])
+    np.testing.assert_array_equal(ra.confidence_change(alpha[perm], 0, 0.4), change[perm])
+    assert ra.confidence(alpha, 0.5).sum() <= 1.0  # disjoint regions
+
+
+def test_batch_rows_equal_single_calls():
+    rng = np.random.default_rng(9)
+    alpha = rng.uniform(1, 30, (50, 4))
+    j = rng.integers(0, 4, 50)
+    batch = ra.confidence_change(alpha, j, 0.5)
+    for r in range(50):
+        np.testing.assert_array_equal(batch[r], ra.confidence_change(alpha[r], int(j[r]), 0.5))
+    np.testing.assert_array_equal(ra.confidence(alpha, 0.3)[7], ra.confidence(alpha[7], 0.3))

@@ -1,0 +1,41 @@
+"""The shipped type stubs declare every public name of the compiled module (so editors complete
+the whole API) and the package ships its py.typed marker."""
+import ast
+from pathlib import Path
+
+import rapidadapt
+from rapidadapt import _core
+
+
+def declared_names(stub: Path) -> set[str]:
+    tree = ast.parse(stub.read_text())
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names.add(node.target.id)
+        elif isinstance(node, ast.Assign):
+            names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+    return names
+
+
+def test_every_public_name_has_a_stub():
+    package = Path(rapidadapt.__file__).parent
+    stub = package / "_core.pyi"
+    assert stub.exists() and (package / "py.typed").exists()
+    public = {n for n in dir(_core) if not n.startswith("_")}
+    missing = public - declared_names(stub)
+    assert not missing, f"not declared in _core.pyi: {sorted(missing)}"
+
+
+def test_every_public_method_has_a_stub():
+    stub = Path(rapidadapt.__file__).parent / "_core.pyi"
+    tree = ast.parse(stub.read_text())
+    classes = {n.name: {m.name for m in n.body if isinstance(m, ast.FunctionDef)} for n in tree.body
+               if isinstance(n, ast.ClassDef)}
+    for name, methods in classes.items():
+        cls = getattr(_core, name)
+        public = {m for m in vars(cls) if not m.startswith("_")}
+        missing = public - methods
+        assert not missing, f"{name}: not declared in _core.pyi: {sorted(missing)}"
