@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   rapidadapt::bindings::bind_core(m);
   rapidadapt::bindings::bind_network(m);
   rapidadapt::bindings::bind_world(m);
+  rapidadapt::bindings::bind_bench(m);
 }
