@@ -3,10 +3,12 @@
 #include <cmath>
 
 #include <pybind11/eigen.h>
+#include <pybind11/stl/filesystem.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "rapidadapt/checkpoint.hpp"
 #include "rapidadapt/confidence.hpp"
 #include "rapidadapt/evidence_store.hpp"
 #include "rapidadapt/measures.hpp"
@@ -199,6 +201,10 @@ void bind_preference(py::module_& m) {
       .def_property_readonly("store", &PreferenceLearner::store, py::return_value_policy::reference_internal)
       .def_property_readonly("behaviors", &PreferenceLearner::behaviors)
       .def_property_readonly("rule", [](const PreferenceLearner& l) { return l.store().rule(); })
+      .def(py::pickle([](const PreferenceLearner& l) { return py::bytes(checkpoint_text(l)); },
+                      [](const py::bytes& state) {
+                        return std::get<PreferenceLearner>(learner_from_checkpoint(state.cast<std::string>(), "pickle"));
+                      }))
       .def("__repr__", [](const PreferenceLearner& l) {
         return "PreferenceLearner(m=" + std::to_string(l.behaviors()) + ", rule=" + describe(l.store().rule()) + ")";
       });
@@ -273,10 +279,25 @@ void bind_policy(py::module_& m) {
       .def_property_readonly("sensors", &PolicyLearner::sensors)
       .def_property_readonly("sensor_states", &PolicyLearner::sensor_states)
       .def_property_readonly("rule", &PolicyLearner::rule)
+      .def(py::pickle([](const PolicyLearner& l) { return py::bytes(checkpoint_text(l)); },
+                      [](const py::bytes& state) {
+                        return std::get<PolicyLearner>(learner_from_checkpoint(state.cast<std::string>(), "pickle"));
+                      }))
       .def("__repr__", [](const PolicyLearner& l) {
         return "PolicyLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
                ", rule=" + describe(l.rule()) + ")";
       });
+}
+
+void bind_checkpoints(py::module_& m) {
+  py::register_exception<CheckpointError>(m, "CheckpointError", PyExc_ValueError);
+  py::register_exception<FileError>(m, "FileError", PyExc_OSError);
+  m.def("save_model", [](const PreferenceLearner& l, const std::filesystem::path& p) { save_model(l, p.string()); },
+        py::arg("learner"), py::arg("path"), "Write a checkpoint atomically (temporary file, fsync, rename).");
+  m.def("save_model", [](const PolicyLearner& l, const std::filesystem::path& p) { save_model(l, p.string()); },
+        py::arg("learner"), py::arg("path"));
+  m.def("load_model", [](const std::filesystem::path& p) { return load_model(p.string()); }, py::arg("path"),
+        "Read a checkpoint; CheckpointError (a ValueError) if it is truncated, corrupted or of another version.");
 }
 
 void bind_measures(py::module_& m) {
@@ -314,6 +335,7 @@ void bind_core(py::module_& m) {
   bind_preference(m);
   bind_policy(m);
   bind_measures(m);
+  bind_checkpoints(m);
 }
 
 }  // namespace rapidadapt::bindings

@@ -115,7 +115,10 @@ void EvidenceStore::restore(std::vector<Datum> data, const Eigen::VectorXd& coun
   const bool keeps_order = std::holds_alternative<SignificanceConfig>(rule_) || std::holds_alternative<Window>(rule_);
   if (keeps_order) {
     Eigen::VectorXd from_data = Eigen::VectorXd::Zero(m);
+    std::int64_t previous = -1;
     for (const Datum& d : data) {
+      if (d.offer <= previous) throw std::invalid_argument("restore: data must be in arrival order (increasing offers)");
+      previous = d.offer;
       if (d.behavior < 0 || d.behavior >= m || d.offer < 0 || d.offer >= offers) {
         throw std::invalid_argument("restore: a datum (behavior " + std::to_string(d.behavior) + ", offer " +
                                     std::to_string(d.offer) + ") is outside this store's range");
@@ -123,6 +126,13 @@ void EvidenceStore::restore(std::vector<Datum> data, const Eigen::VectorXd& coun
       from_data[d.behavior] += 1.0;
     }
     if (from_data != counts) throw std::invalid_argument("restore: counts do not match the data");
+    std::size_t limit = data.size();
+    if (const auto* s = std::get_if<SignificanceConfig>(&rule_)) limit = s->capacity > 0 ? static_cast<std::size_t>(s->capacity) : limit;
+    if (const auto* w = std::get_if<Window>(&rule_)) limit = static_cast<std::size_t>(w->n);
+    if (data.size() > limit) {
+      throw std::invalid_argument("restore: " + std::to_string(data.size()) + " data exceed the rule's bound of " +
+                                  std::to_string(limit));
+    }
   } else {
     if (!data.empty()) throw std::invalid_argument("restore: this rule keeps counts only, but data were given");
     if (!counts.allFinite() || (counts.array() < 0.0).any()) {

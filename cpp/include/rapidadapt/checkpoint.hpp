@@ -1,0 +1,47 @@
+#pragma once
+// Checkpoints of learners (DESIGN 7): the configuration and every store's full contents, so
+// learning resumes exactly where it stopped (the same verdicts after a resume as without a stop).
+//
+// File layout: one header line "rapidadapt-model <version> <type> <payload bytes> <crc32 hex>\n",
+// then the payload, a JSON document. save_model writes atomically (a temporary file in the same
+// folder, fsync, rename, fsync of the folder): a crash mid-write leaves the previous checkpoint as
+// it was. load_model refuses a truncated, corrupted, wrong-version or wrong-type file with a
+// CheckpointError that says which, and never half-loads.
+#include <stdexcept>
+#include <string>
+#include <variant>
+
+#include "rapidadapt/policy_learner.hpp"
+#include "rapidadapt/preference_learner.hpp"
+
+namespace rapidadapt {
+
+inline constexpr int kCheckpointVersion = 1;
+
+// The file's contents are not a valid checkpoint (or not of the expected type).
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+// The file could not be read or written (missing, permissions, disk full).
+class FileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+using Learner = std::variant<PreferenceLearner, PolicyLearner>;
+
+std::string checkpoint_text(const PreferenceLearner& learner);
+std::string checkpoint_text(const PolicyLearner& learner);
+Learner learner_from_checkpoint(const std::string& text, const std::string& origin = "checkpoint");
+
+void save_model(const PreferenceLearner& learner, const std::string& path);
+void save_model(const PolicyLearner& learner, const std::string& path);
+Learner load_model(const std::string& path);
+PreferenceLearner load_preference_learner(const std::string& path);
+PolicyLearner load_policy_learner(const std::string& path);
+
+// Writes `contents` to `path` atomically (temporary file, fsync, rename). Throws FileError.
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+}  // namespace rapidadapt

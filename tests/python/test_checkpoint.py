@@ -1,0 +1,74 @@
+import pickle
+
+import numpy as np
+import pytest
+
+import rapidadapt as ra
+
+RULES = [ra.SignificanceConfig(), ra.SignificanceConfig(criterion="observed", forget="none", capacity=30),
+         ra.KeepAll(), ra.Window(12), ra.Forgetting(0.93, estimator="ml")]
+
+
+def policy_stream(n, seed):
+    rng = np.random.default_rng(seed)
+    states = rng.integers(0, 2, (n, 8))
+    return states, np.where(states[:, 4] == 0, 1, 0)
+
+
+@pytest.mark.parametrize("rule", RULES, ids=repr)
+def test_resume_equivalence(tmp_path, rule):
+    states, behaviors = policy_stream(1200, 1)
+    straight = ra.PolicyLearner(3, [2] * 8, rule)
+    first = straight.observe_batch(states[:600], behaviors[:600])
+    ra.save_model(straight, tmp_path / "model.ckpt")
+    resumed = ra.load_model(tmp_path / "model.ckpt")
+    assert isinstance(resumed, ra.PolicyLearner) and resumed.rule == rule
+    a = straight.observe_batch(states[600:], behaviors[600:])
+    b = resumed.observe_batch(states[600:], behaviors[600:])
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])
+    assert first["kept"].shape == (600, 8)
+
+
+def test_preference_learner_roundtrip_and_pickle(tmp_path):
+    learner = ra.PreferenceLearner(4, ra.Window(7))
+    learner.observe_batch(np.array([0, 1, 2, 3, 3, 3, 1, 0, 2]))
+    ra.save_model(learner, str(tmp_path / "p.ckpt"))
+    loaded = ra.load_model(str(tmp_path / "p.ckpt"))
+    np.testing.assert_array_equal(loaded.counts(), learner.counts())
+    np.testing.assert_array_equal(loaded.store.data(), learner.store.data())
+    clone = pickle.loads(pickle.dumps(learner))
+    assert clone.observe(2).evicted == learner.observe(2).evicted
+
+
+def test_bad_files(tmp_path):
+    path = tmp_path / "m.ckpt"
+    ra.save_model(ra.PreferenceLearner(3), path)
+    good = path.read_bytes()
+    path.write_bytes(good[:-3])
+    with pytest.raises(ra.CheckpointError, match="truncated"):
+        ra.load_model(path)
+    path.write_bytes(good[:-4] + bytes([good[-4] ^ 1]) + good[-3:])
+    with pytest.raises(ra.CheckpointError, match="corrupted"):
+        ra.load_model(path)
+    path.write_bytes(b"garbage")
+    with pytest.raises(ValueError, match="not a rapidadapt model"):
+        ra.load_model(path)
+    with pytest.raises(OSError, match="cannot open"):
+        ra.load_model(tmp_path / "missing.ckpt")
+    with pytest.raises(OSError):
+        ra.save_model(ra.PreferenceLearner(3), tmp_path / "no-such-folder" / "m.ckpt")
+
+
+def test_failed_save_keeps_the_previous_checkpoint(tmp_path):
+    path = tmp_path / "m.ckpt"
+    learner = ra.PreferenceLearner(3)
+    learner.observe(1)
+    ra.save_model(learner, path)
+    before = path.read_bytes()
+    target = tmp_path / "sub"
+    target.mkdir()
+    with pytest.raises(OSError):
+        ra.save_model(learner, target)  # a folder: the rename fails
+    assert path.read_bytes() == before
+    assert ra.load_model(path).counts().tolist() == learner.counts().tolist()
