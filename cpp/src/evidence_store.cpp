@@ -31,6 +31,20 @@ EvidenceStore::EvidenceStore(int m, KeepingRule rule) : rule_(std::move(rule)) {
   data_.reserve(initial_reserve(rule_));
 }
 
+EvidenceStore::EvidenceStore(const EvidenceStore& other)
+    : rule_(other.rule_), counts_(other.counts_), offers_(other.offers_), alpha_(other.alpha_), change_(other.change_) {
+  data_.reserve(std::max(other.data_.capacity(), initial_reserve(rule_)));
+  data_ = other.data_;
+}
+
+EvidenceStore& EvidenceStore::operator=(const EvidenceStore& other) {
+  if (this != &other) {
+    EvidenceStore copy(other);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
 Verdict EvidenceStore::offer(int j) {
   check_behavior_index(j, behaviors());
   Verdict verdict;

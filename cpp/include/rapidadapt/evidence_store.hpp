@@ -35,6 +35,12 @@ class EvidenceStore {
  public:
   // m >= 2 behaviors; throws std::invalid_argument on a bad m or rule.
   EvidenceStore(int m, KeepingRule rule);
+  // Copies keep the reserved data buffer (a plain vector copy would drop it, and the copy's
+  // first kept data would then allocate inside a control tick).
+  EvidenceStore(const EvidenceStore& other);
+  EvidenceStore& operator=(const EvidenceStore& other);
+  EvidenceStore(EvidenceStore&&) noexcept = default;
+  EvidenceStore& operator=(EvidenceStore&&) noexcept = default;
 
   Verdict offer(int j);  // throws std::invalid_argument unless 0 <= j < m
 
