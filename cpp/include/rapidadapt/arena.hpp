@@ -1,0 +1,98 @@
+#pragma once
+// An arena: the walls, obstacles and wandering robots of one experiment, the robot's start pose and
+// optional route annotations (regions) that scripted teachers use. Built-in arenas are JSON files in
+// the repository's arenas/ folder (installed as rapidadapt/arenas/); any user file of the same
+// format loads the same way. The format (all lengths in metres, angles in degrees):
+//
+//   { "name": "t_junction",                        optional, defaults to the file's stem
+//     "bounds": [xmin, ymin, xmax, ymax],           optional, defaults to the geometry's box
+//     "walls": [ {"segment": [x1, y1, x2, y2]},
+//                {"polygon": [[x, y], ...]},         closed outline, >= 3 points
+//                {"polyline": [[x, y], ...]} ],      open chain, >= 2 points
+//     "obstacles": [ {"polygon": [[x, y], ...]},
+//                    {"box": [cx, cy, width, height], "angle_deg": 0} ],
+//     "wanderers": [ {"position": [x, y], "heading_deg": 0, "speed": 0.15, "radius": 0.25,
+//                     "seed": 1, "turn_interval": 4.0, "turn_jitter_deg": 45} ],
+//     "start": {"x": 4, "y": 0.6, "heading_deg": 90},
+//     "regions": [ {"name": "junction", "kind": "junction" | "turn" | "goal",
+//                   "box": [xmin, ymin, xmax, ymax], "center": [x, y],   center optional
+//                   "turn": "left" | "right"} ] }                         turn only for kind "turn"
+//
+// Malformed input throws std::invalid_argument naming the file, the field and what was expected;
+// a file that cannot be read throws ArenaFileError.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rapidadapt/geometry.hpp"
+
+namespace rapidadapt {
+
+// A file that is missing or unreadable (Python: OSError).
+struct ArenaFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A closed convex or concave outline; its edges are walls the robot and the rays meet.
+struct Obstacle {
+  std::vector<Point> outline;
+};
+
+// A robot that moves on its own at constant speed, bounces off what it meets and changes heading
+// by a random amount every turn_interval seconds (its own generator, seeded by seed and the world).
+struct WandererSpec {
+  Point position;
+  double heading = 0.0;      // radians
+  double speed = 0.15;       // m/s
+  double radius = 0.25;      // m (an octagon of this circumradius)
+  std::uint64_t seed = 0;
+  double turn_interval = 4.0;   // s; 0 = never turns on its own
+  double turn_jitter = 0.785398163397448;  // radians, the largest random heading change
+};
+
+enum class RegionKind { junction, turn, goal };
+
+// A route annotation: a junction (the teacher chooses the turn), a forced turn (a corridor's
+// corner) or a goal (reaching it ends the trial).
+struct Region {
+  std::string name;
+  RegionKind kind = RegionKind::junction;
+  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
+  Point center;
+  int turn = 0;  // +1 left, -1 right (kind turn only)
+  bool contains(Point p) const { return p.x >= xmin && p.x <= xmax && p.y >= ymin && p.y <= ymax; }
+};
+
+struct Arena {
+  std::string name;
+  std::string source;  // the file it came from, or "" when built in code
+  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
+  std::vector<Segment> walls;
+  std::vector<Obstacle> obstacles;
+  std::vector<WandererSpec> wanderers;
+  Pose start;
+  std::vector<Region> regions;
+
+  // Every wall edge and every obstacle edge (not the wanderers, which move).
+  std::vector<Segment> static_segments() const;
+};
+
+// Parses arena JSON; source names the file in error messages.
+Arena parse_arena(const std::string& json_text, const std::string& source);
+
+// Reads and parses one file.
+Arena load_arena(const std::string& path);
+
+// Names of the built-in arenas: t_junction, corridor, peoplebot_corridor, static_obstacle,
+// dynamic_obstacles.
+const std::vector<std::string>& builtin_arena_names();
+
+// Directories searched for built-in arenas: the given ones first, then each entry of the
+// environment variable RAPIDADAPT_ARENA_PATH (':'-separated), then the source tree's arenas/.
+std::vector<std::string> arena_search_path(const std::vector<std::string>& extra_dirs = {});
+
+// A built-in name ("t_junction") or a path to a .json file (anything with '/' or ending ".json").
+Arena find_arena(const std::string& name_or_path, const std::vector<std::string>& extra_dirs = {});
+
+}  // namespace rapidadapt

@@ -1,0 +1,121 @@
+#pragma once
+// The simulated user at the joystick. command(t, world) returns the behavior the user demonstrates
+// now, or nothing when the user is not teaching (the robot then drives itself). Around the
+// teacher's own decide() it applies a teaching duty cycle (the user lets go for part of every
+// period) and an error rate (now and then the user pushes a wrong, uniformly chosen other behavior).
+// Trials: after each tick the caller asks episode_over(t, world); when true the trial is over and
+// the caller puts the robot back with world.restart(). Nothing here allocates per call.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "rapidadapt/rng.hpp"
+#include "rapidadapt/world.hpp"
+
+namespace rapidadapt {
+
+class Teacher {
+ public:
+  virtual ~Teacher() = default;
+
+  std::optional<int> command(double t, const World& world);
+  virtual bool episode_over(double /*t*/, const World& /*world*/) { return false; }
+
+  // Teaching while fmod(t, period) < on; period 0 means always (the default).
+  void set_duty(double period, double on);
+  // Probability in [0, 1] that a demonstration is replaced by another behavior.
+  void set_error_rate(double p);
+  void reseed(std::uint64_t seed) { rng_.seed_with(seed); }
+
+  bool teaching(double t) const;
+  double error_rate() const { return error_rate_; }
+  double duty_period() const { return duty_period_; }
+  double duty_on() const { return duty_on_; }
+  std::int64_t steps() const { return steps_; }  // calls of command() so far
+
+ protected:
+  explicit Teacher(std::uint64_t seed = 0) : rng_(seed) {}
+  // What the user wants now (called on every command(), teaching or not, so a scripted teacher
+  // keeps track of the route). Return nothing to demonstrate nothing.
+  virtual std::optional<int> decide(double t, const World& world) = 0;
+
+ private:
+  Rng rng_;
+  double duty_period_ = 0.0, duty_on_ = 0.0, error_rate_ = 0.0;
+  std::int64_t steps_ = 0;
+};
+
+// Drives along the arena's route: holds its heading, takes every forced turn (regions of kind
+// "turn"), takes its preferred turn at junctions, and ends the trial in a goal region (or after
+// episode_timeout seconds, counted as a failure). The preference follows a schedule of
+// (from time t in seconds, behavior at junctions: World::kLeft, kRight or kForward) entries.
+class PreferenceTeacher : public Teacher {
+ public:
+  using Schedule = std::vector<std::pair<double, int>>;
+  explicit PreferenceTeacher(Schedule schedule = {{0.0, World::kRight}}, double episode_timeout = 600.0,
+                             std::uint64_t seed = 0);
+
+  int preference(double t) const;
+  bool episode_over(double t, const World& world) override;
+  int trials() const { return trials_; }      // goals reached
+  int failures() const { return failures_; }  // timed-out trials
+  int last_turn() const { return last_turn_; }  // behavior taken at the last junction, -1 if none yet
+  const Schedule& schedule() const { return schedule_; }
+
+  double heading_tolerance_deg = 1.0;  // heading error tolerated before it steers back
+
+ protected:
+  std::optional<int> decide(double t, const World& world) override;
+
+ private:
+  void new_episode();
+  Schedule schedule_;
+  double timeout_;
+  bool started_ = false, turning_ = false;
+  double target_ = 0.0, last_theta_ = 0.0, turn_dir_ = 0.0, episode_start_ = 0.0;
+  std::uint64_t used_regions_ = 0;  // bit i: region i already passed this trial
+  int trials_ = 0, failures_ = 0, last_turn_ = -1;
+};
+
+// The thesis' policies over the range sensors (4.4). With the nearest reading below `near`:
+//  avoid    turns away from the side of the nearest reading (left sensors: angle > 0);
+//  approach turns toward it, and drives forward once it is within front_cone_deg of straight ahead.
+// Otherwise both drive forward. The policy follows a schedule of (from step n, policy) entries,
+// steps counted in calls of command() (thesis: avoid, then approach after 200 steps).
+enum class Policy { avoid, approach };
+
+class PolicyTeacher : public Teacher {
+ public:
+  using Schedule = std::vector<std::pair<std::int64_t, Policy>>;
+  explicit PolicyTeacher(Schedule schedule = {{0, Policy::avoid}, {200, Policy::approach}}, double near = 1.0,
+                         double front_cone_deg = 20.0, std::uint64_t seed = 0);
+
+  Policy policy(std::int64_t step) const;
+  static int act(Policy policy, const World& world, double near, double front_cone_deg);
+  const Schedule& schedule() const { return schedule_; }
+  double near() const { return near_; }
+
+ protected:
+  std::optional<int> decide(double t, const World& world) override;
+
+ private:
+  Schedule schedule_;
+  double near_, front_cone_deg_;
+};
+
+// Any function as teacher (e.g. a Python callable).
+class FunctionTeacher : public Teacher {
+ public:
+  using Function = std::function<std::optional<int>(double, const World&)>;
+  explicit FunctionTeacher(Function f, std::uint64_t seed = 0);
+
+ protected:
+  std::optional<int> decide(double t, const World& world) override { return f_(t, world); }
+
+ private:
+  Function f_;
+};
+
+}  // namespace rapidadapt

@@ -1,0 +1,134 @@
+#pragma once
+// The robot world: a top-down, zero-gravity Box2D world holding an arena's walls and obstacles,
+// its wandering robots and one differential-drive robot (the Pioneer's 0.47 x 0.38 m footprint)
+// with range sensors.
+//
+// The robot is driven by discrete behaviors, each a (v, omega) pair: 0 forward (v, 0), 1 turn left
+// (turn_speed, +omega), 2 turn right (turn_speed, -omega), and any the user adds. It is a dynamic
+// body whose velocity is set before every physics sub-step, so it moves exactly as commanded in
+// free space, while walls stop it (the contact solver removes the velocity into them; continuous
+// collision keeps it from tunnelling). Every contact that begins between the robot and anything
+// else counts as one collision.
+//
+// advance(dt) runs n = ceil(dt / substep) equal sub-steps of dt / n, then senses once: a fixed
+// control rate gives fixed physics steps. ranges() and states() are those of the last sensing.
+// One seed gives the same run bit for bit; reset(seed) rebuilds the Box2D world from scratch.
+// After construction nothing in apply/advance/ranges/states/pose allocates.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "rapidadapt/arena.hpp"
+#include "rapidadapt/discretizer.hpp"
+#include "rapidadapt/geometry.hpp"
+#include "rapidadapt/range_sensors.hpp"
+
+namespace rapidadapt {
+
+struct WorldConfig {
+  double speed = 0.09;          // m/s, forward (the PeopleBot's 90 mm/s)
+  double turn_rate_deg = 15.0;  // deg/s, turning (the PeopleBot's 15 deg/s)
+  double turn_speed = 0.0;      // m/s, forward speed while turning
+  double length = 0.47;         // m, robot footprint along its heading
+  double width = 0.38;          // m
+  double substep = 1.0 / 60.0;  // s, the longest physics sub-step
+  int velocity_iterations = 8;
+  int position_iterations = 3;
+  std::size_t trail_capacity = 4096;  // robot positions kept for render() (one per advance)
+  SensorLayout sensors;
+  Discretizer discretizer;
+
+  // Throws std::invalid_argument saying what is wrong and what is allowed.
+  void validate() const;
+};
+
+// A behavior: what the robot does while it is commanded.
+struct Behavior {
+  double v = 0.0;      // m/s
+  double omega = 0.0;  // rad/s, counter-clockwise
+};
+
+class World {
+ public:
+  static constexpr int kForward = 0;
+  static constexpr int kLeft = 1;
+  static constexpr int kRight = 2;
+
+  explicit World(Arena arena, WorldConfig config = {}, std::uint64_t seed = 0);
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Rebuilds the world from the arena with a new seed (robot at the start pose, time 0, no
+  // collisions, empty trail, wanderers at their start). Added behaviors stay.
+  void reset(std::uint64_t seed);
+  void reset() { reset(seed_); }
+  // An episode reset: only the robot goes back to the start pose (time, wanderers and counters run on).
+  void restart();
+  // Puts the robot at a pose, at rest (tests, scenarios).
+  void place(const Pose& pose);
+
+  // Adds a behavior; returns its index. v and omega finite.
+  int add_behavior(double v, double omega_rad);
+  int behavior_count() const { return static_cast<int>(behaviors_.size()); }
+  const Behavior& behavior(int index) const;
+  // Commands behavior `index` until the next apply/drive.
+  void apply(int index);
+  // Commands a raw velocity (v m/s, omega rad/s), e.g. for live teleoperation.
+  void drive(double v, double omega_rad);
+  int current_behavior() const { return current_; }  // -1 at rest after reset, or after drive()
+
+  // Runs dt seconds of physics (dt >= 0, finite) and senses.
+  void advance(double dt);
+
+  // Last sensing.
+  const std::vector<double>& ranges() const { return ranges_; }
+  const std::vector<int>& states() const { return states_; }
+  // Senses again now (draws new noise, if any).
+  void sense();
+
+  Pose pose() const;
+  double time() const { return time_; }
+  std::int64_t collisions() const;   // contacts begun between the robot and anything
+  bool in_contact() const;           // touching something now
+  std::uint64_t seed() const { return seed_; }
+
+  // Every wall and obstacle edge, then every wanderer's edges at their current place.
+  std::vector<Segment> geometry() const;
+  // Each sensor ray at the robot's current pose.
+  std::vector<Ray> rays() const;
+  void rays(Ray* out) const;  // size() = sensor_count(); no allocation
+  std::size_t sensor_count() const { return ranges_.size(); }
+  std::vector<Pose> wanderers() const;
+  // The robot's four footprint corners in world coordinates.
+  std::vector<Point> footprint() const;
+  // Robot positions, oldest first (at most config().trail_capacity).
+  std::vector<Point> trail() const;
+
+  const Arena& arena() const { return arena_; }
+  const WorldConfig& config() const { return config_; }
+  const Discretizer& discretizer() const { return config_.discretizer; }
+
+ private:
+  struct Physics;  // the Box2D side
+  void step(float h);
+  void record_trail();
+
+  Arena arena_;
+  WorldConfig config_;
+  std::uint64_t seed_ = 0;
+  std::vector<Behavior> behaviors_;
+  Behavior command_;
+  int current_ = -1;
+  double time_ = 0.0;
+  std::vector<double> ranges_;
+  std::vector<int> states_;
+  std::vector<Point> trail_;  // ring buffer
+  std::size_t trail_head_ = 0, trail_size_ = 0;
+  RangeSensors sensors_;
+  std::unique_ptr<Physics> physics_;
+};
+
+}  // namespace rapidadapt

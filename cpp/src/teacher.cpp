@@ -1,0 +1,172 @@
+#include "rapidadapt/teacher.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace rapidadapt {
+
+// ---------------------------------------------------------------- Teacher
+
+std::optional<int> Teacher::command(double t, const World& world) {
+  ++steps_;
+  std::optional<int> b = decide(t, world);
+  if (!b || !teaching(t)) return std::nullopt;
+  const int n = world.behavior_count();
+  if (error_rate_ > 0 && n > 1 && rng_.uniform() < error_rate_) {
+    const int other = rng_.below(n - 1);
+    return other >= *b ? other + 1 : other;
+  }
+  return b;
+}
+
+void Teacher::set_duty(double period, double on) {
+  if (!std::isfinite(period) || !std::isfinite(on) || period < 0 || on < 0 || (period > 0 && on > period))
+    throw std::invalid_argument("Teacher.set_duty: need 0 <= on <= period (seconds), or period = 0 for always; got period=" +
+                                std::to_string(period) + ", on=" + std::to_string(on));
+  duty_period_ = period;
+  duty_on_ = on;
+}
+
+void Teacher::set_error_rate(double p) {
+  if (!(p >= 0 && p <= 1))
+    throw std::invalid_argument("Teacher.set_error_rate: the error rate is a probability in [0, 1], got " + std::to_string(p));
+  error_rate_ = p;
+}
+
+bool Teacher::teaching(double t) const { return duty_period_ <= 0 || std::fmod(t, duty_period_) < duty_on_; }
+
+// ---------------------------------------------------------------- PreferenceTeacher
+
+namespace {
+
+int turn_behavior(double dir) { return dir > 0 ? World::kLeft : World::kRight; }
+
+void check_behavior(int b, const char* who) {
+  if (b != World::kForward && b != World::kLeft && b != World::kRight)
+    throw std::invalid_argument(std::string(who) + ": unknown behavior " + std::to_string(b) +
+                                " in the schedule; allowed 0 forward, 1 left, 2 right");
+}
+
+}  // namespace
+
+PreferenceTeacher::PreferenceTeacher(Schedule schedule, double episode_timeout, std::uint64_t seed)
+    : Teacher(seed), schedule_(std::move(schedule)), timeout_(episode_timeout) {
+  if (schedule_.empty()) throw std::invalid_argument("PreferenceTeacher: the schedule is empty; give at least [(0, right)]");
+  for (std::size_t i = 0; i < schedule_.size(); ++i) {
+    check_behavior(schedule_[i].second, "PreferenceTeacher");
+    if (!std::isfinite(schedule_[i].first) || (i > 0 && !(schedule_[i].first > schedule_[i - 1].first)))
+      throw std::invalid_argument("PreferenceTeacher: schedule times must be finite and strictly increasing");
+  }
+  if (!(episode_timeout > 0)) throw std::invalid_argument("PreferenceTeacher: episode_timeout must be > 0 seconds");
+}
+
+int PreferenceTeacher::preference(double t) const {
+  int p = schedule_.front().second;
+  for (const auto& [from, b] : schedule_)
+    if (t >= from) p = b;
+  return p;
+}
+
+void PreferenceTeacher::new_episode() {
+  started_ = turning_ = false;
+  used_regions_ = 0;
+}
+
+std::optional<int> PreferenceTeacher::decide(double t, const World& world) {
+  const Pose p = world.pose();
+  if (!started_) {
+    started_ = true;
+    target_ = last_theta_ = p.theta;
+    episode_start_ = t;
+  }
+  const double stepped = std::abs(wrap_angle(p.theta - last_theta_));
+  last_theta_ = p.theta;
+  if (turning_) {
+    // Stop when the next tick would overshoot by more than it undershoots now.
+    const double left = wrap_angle(target_ - p.theta) * turn_dir_;
+    if (left > stepped / 2 && left > 1e-9) return turn_behavior(turn_dir_);
+    turning_ = false;
+  }
+  const auto& regions = world.arena().regions;
+  const double hx = std::cos(p.theta), hy = std::sin(p.theta);
+  for (std::size_t i = 0; i < regions.size() && i < 64; ++i) {
+    const Region& r = regions[i];
+    if (r.kind == RegionKind::goal || (used_regions_ >> i & 1U) || !r.contains({p.x, p.y})) continue;
+    if ((r.center.x - p.x) * hx + (r.center.y - p.y) * hy > 0) continue;  // centre not reached yet
+    used_regions_ |= std::uint64_t{1} << i;
+    const int b = r.kind == RegionKind::turn ? (r.turn > 0 ? World::kLeft : World::kRight) : preference(t);
+    if (r.kind == RegionKind::junction) last_turn_ = b;
+    if (b == World::kForward) continue;
+    turn_dir_ = b == World::kLeft ? 1.0 : -1.0;
+    target_ = wrap_angle(target_ + turn_dir_ * kPi / 2);
+    turning_ = true;
+    return b;
+  }
+  const double err = wrap_angle(target_ - p.theta);
+  if (std::abs(err) > deg_to_rad(heading_tolerance_deg)) return turn_behavior(err);
+  return World::kForward;
+}
+
+bool PreferenceTeacher::episode_over(double t, const World& world) {
+  if (!started_) return false;
+  const Pose p = world.pose();
+  for (const auto& r : world.arena().regions) {
+    if (r.kind == RegionKind::goal && r.contains({p.x, p.y})) {
+      ++trials_;
+      new_episode();
+      return true;
+    }
+  }
+  if (t - episode_start_ > timeout_) {
+    ++failures_;
+    new_episode();
+    return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------- PolicyTeacher
+
+PolicyTeacher::PolicyTeacher(Schedule schedule, double near, double front_cone_deg, std::uint64_t seed)
+    : Teacher(seed), schedule_(std::move(schedule)), near_(near), front_cone_deg_(front_cone_deg) {
+  if (schedule_.empty()) throw std::invalid_argument("PolicyTeacher: the schedule is empty; give at least [(0, avoid)]");
+  for (std::size_t i = 1; i < schedule_.size(); ++i)
+    if (!(schedule_[i].first > schedule_[i - 1].first))
+      throw std::invalid_argument("PolicyTeacher: schedule steps must be strictly increasing");
+  if (!std::isfinite(near) || !(near > 0)) throw std::invalid_argument("PolicyTeacher: near must be finite and > 0 metres");
+  if (!(front_cone_deg >= 0 && front_cone_deg <= 180))
+    throw std::invalid_argument("PolicyTeacher: front_cone_deg must be in [0, 180]");
+}
+
+Policy PolicyTeacher::policy(std::int64_t step) const {
+  Policy p = schedule_.front().second;
+  for (const auto& [from, q] : schedule_)
+    if (step >= from) p = q;
+  return p;
+}
+
+int PolicyTeacher::act(Policy policy, const World& world, double near, double front_cone_deg) {
+  const auto& ranges = world.ranges();
+  const auto& mounts = world.config().sensors.mounts;
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < ranges.size(); ++i)
+    if (ranges[i] < ranges[k]) k = i;
+  if (ranges.empty() || !(ranges[k] < near)) return World::kForward;
+  const double angle = mounts[k].angle_deg;
+  if (policy == Policy::avoid) return angle > 0 ? World::kRight : World::kLeft;
+  if (std::abs(angle) <= front_cone_deg) return World::kForward;
+  return angle > 0 ? World::kLeft : World::kRight;
+}
+
+std::optional<int> PolicyTeacher::decide(double /*t*/, const World& world) {
+  return act(policy(steps() - 1), world, near_, front_cone_deg_);
+}
+
+// ---------------------------------------------------------------- FunctionTeacher
+
+FunctionTeacher::FunctionTeacher(Function f, std::uint64_t seed) : Teacher(seed), f_(std::move(f)) {
+  if (!f_) throw std::invalid_argument("FunctionTeacher: the function is empty");
+}
+
+}  // namespace rapidadapt

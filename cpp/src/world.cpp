@@ -1,0 +1,307 @@
+#include "rapidadapt/world.hpp"
+
+#include <box2d/box2d.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "rapidadapt/rng.hpp"
+
+namespace rapidadapt {
+namespace {
+
+constexpr int kWandererSides = 8;
+
+// Counts contacts that begin between the robot and anything else.
+struct ContactCounter final : b2ContactListener {
+  const b2Body* robot = nullptr;
+  std::int64_t begun = 0;
+  void BeginContact(b2Contact* c) override {
+    if (c->GetFixtureA()->GetBody() == robot || c->GetFixtureB()->GetBody() == robot) ++begun;
+  }
+};
+
+struct Wanderer {
+  b2Body* body = nullptr;
+  WandererSpec spec;
+  double heading = 0.0;
+  double next_turn = 0.0;
+  Rng rng;
+};
+
+std::string num(double v) { return std::to_string(v); }
+
+}  // namespace
+
+struct World::Physics {
+  b2World world{b2Vec2(0.0f, 0.0f)};
+  b2Body* walls = nullptr;
+  b2Body* robot = nullptr;
+  std::vector<Wanderer> wanderers;
+  ContactCounter counter;
+};
+
+void WorldConfig::validate() const {
+  auto finite = [](double v) { return std::isfinite(v); };
+  if (!finite(speed) || !finite(turn_rate_deg) || !finite(turn_speed))
+    throw std::invalid_argument("WorldConfig: speed, turn_rate_deg and turn_speed must be finite numbers");
+  if (!finite(length) || !finite(width) || !(length > 0) || !(width > 0))
+    throw std::invalid_argument("WorldConfig: the robot's length and width must be finite and > 0 (metres), got " +
+                                num(length) + " x " + num(width));
+  if (!finite(substep) || !(substep > 0) || substep > 1.0)
+    throw std::invalid_argument("WorldConfig: substep must be in (0, 1] seconds, got " + num(substep));
+  if (velocity_iterations < 1 || position_iterations < 1)
+    throw std::invalid_argument("WorldConfig: velocity_iterations and position_iterations must be >= 1");
+  sensors.validate();
+  if (discretizer.sensor_count() != 0 && discretizer.sensor_count() != sensors.mounts.size())
+    throw std::invalid_argument("WorldConfig: the discretizer has thresholds for " +
+                                std::to_string(discretizer.sensor_count()) + " sensors but the layout has " +
+                                std::to_string(sensors.mounts.size()));
+}
+
+World::World(Arena arena, WorldConfig config, std::uint64_t seed)
+    : arena_(std::move(arena)), config_(std::move(config)), seed_(seed), sensors_(config_.sensors) {
+  config_.validate();
+  const double w = deg_to_rad(config_.turn_rate_deg);
+  behaviors_ = {{config_.speed, 0.0}, {config_.turn_speed, w}, {config_.turn_speed, -w}};
+  ranges_.assign(sensors_.size(), config_.sensors.max_range);
+  states_.assign(sensors_.size(), 0);
+  trail_.assign(std::max<std::size_t>(config_.trail_capacity, 1), Point{});
+  reset(seed);
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+void World::reset(std::uint64_t seed) {
+  seed_ = seed;
+  time_ = 0.0;
+  trail_head_ = trail_size_ = 0;
+  sensors_.reseed(mix_seed(seed, 0x5e115e5ULL));
+  physics_ = std::make_unique<Physics>();
+  b2World& bw = physics_->world;
+
+  b2BodyDef wall_def;
+  physics_->walls = bw.CreateBody(&wall_def);
+  for (const auto& s : arena_.static_segments()) {
+    if (std::hypot(s.b.x - s.a.x, s.b.y - s.a.y) < 1e-6) continue;
+    b2EdgeShape edge;
+    edge.SetTwoSided(b2Vec2(float(s.a.x), float(s.a.y)), b2Vec2(float(s.b.x), float(s.b.y)));
+    physics_->walls->CreateFixture(&edge, 0.0f);
+  }
+
+  b2BodyDef robot_def;
+  robot_def.type = b2_dynamicBody;
+  robot_def.bullet = true;
+  robot_def.position.Set(float(arena_.start.x), float(arena_.start.y));
+  robot_def.angle = float(arena_.start.theta);
+  physics_->robot = bw.CreateBody(&robot_def);
+  b2PolygonShape box;
+  box.SetAsBox(float(config_.length / 2), float(config_.width / 2));
+  b2FixtureDef robot_fixture;
+  robot_fixture.shape = &box;
+  robot_fixture.density = 1.0f;
+  robot_fixture.friction = 0.0f;
+  physics_->robot->CreateFixture(&robot_fixture);
+
+  for (std::size_t i = 0; i < arena_.wanderers.size(); ++i) {
+    const WandererSpec& spec = arena_.wanderers[i];
+    b2BodyDef def;
+    def.type = b2_dynamicBody;
+    def.bullet = true;
+    def.fixedRotation = true;
+    def.position.Set(float(spec.position.x), float(spec.position.y));
+    Wanderer wd;
+    wd.body = bw.CreateBody(&def);
+    b2Vec2 v[kWandererSides];
+    for (int k = 0; k < kWandererSides; ++k) {
+      const double a = 2 * kPi * k / kWandererSides;
+      v[k].Set(float(spec.radius * std::cos(a)), float(spec.radius * std::sin(a)));
+    }
+    b2PolygonShape octagon;
+    octagon.Set(v, kWandererSides);
+    b2FixtureDef fd;
+    fd.shape = &octagon;
+    fd.density = 1.0f;
+    fd.friction = 0.0f;
+    wd.body->CreateFixture(&fd);
+    wd.spec = spec;
+    wd.heading = spec.heading;
+    wd.rng.seed_with(mix_seed(seed, spec.seed + 1));
+    wd.next_turn = spec.turn_interval;
+    physics_->wanderers.push_back(wd);
+  }
+  physics_->counter.robot = physics_->robot;
+  bw.SetContactListener(&physics_->counter);
+  command_ = {0.0, 0.0};  // at rest until commanded
+  current_ = -1;
+  record_trail();
+  sense();
+}
+
+void World::restart() { place(arena_.start); }
+
+void World::place(const Pose& pose) {
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta))
+    throw std::invalid_argument("World.place: pose must be finite, got (" + num(pose.x) + ", " + num(pose.y) +
+                                ", " + num(pose.theta) + ")");
+  b2Body* r = physics_->robot;
+  r->SetTransform(b2Vec2(float(pose.x), float(pose.y)), float(wrap_angle(pose.theta)));
+  r->SetLinearVelocity(b2Vec2(0, 0));
+  r->SetAngularVelocity(0);
+  trail_head_ = trail_size_ = 0;
+  record_trail();
+  sense();
+}
+
+int World::add_behavior(double v, double omega_rad) {
+  if (!std::isfinite(v) || !std::isfinite(omega_rad))
+    throw std::invalid_argument("World.add_behavior: v and omega must be finite numbers, got v=" + num(v) +
+                                ", omega=" + num(omega_rad));
+  behaviors_.push_back({v, omega_rad});
+  return behavior_count() - 1;
+}
+
+const Behavior& World::behavior(int index) const {
+  if (index < 0 || index >= behavior_count())
+    throw std::invalid_argument("World: unknown behavior " + std::to_string(index) + "; allowed 0.." +
+                                std::to_string(behavior_count() - 1) +
+                                " (0 forward, 1 turn left, 2 turn right, then any added ones)");
+  return behaviors_[index];
+}
+
+void World::apply(int index) {
+  command_ = behavior(index);
+  current_ = index;
+}
+
+void World::drive(double v, double omega_rad) {
+  if (!std::isfinite(v) || !std::isfinite(omega_rad))
+    throw std::invalid_argument("World.drive: v and omega must be finite numbers, got v=" + num(v) +
+                                ", omega=" + num(omega_rad));
+  command_ = {v, omega_rad};
+  current_ = -1;
+}
+
+void World::advance(double dt) {
+  if (!std::isfinite(dt) || dt < 0)
+    throw std::invalid_argument("World.advance: dt must be a finite number of seconds >= 0, got " + num(dt));
+  if (dt == 0) return;
+  const double n = std::ceil(dt / config_.substep - 1e-9);
+  if (n > 1e7) throw std::invalid_argument("World.advance: dt=" + num(dt) + " needs more than 1e7 sub-steps of " +
+                                           num(config_.substep) + " s; advance in smaller pieces");
+  const int steps = std::max(1, static_cast<int>(n));
+  const float h = float(dt / steps);
+  for (int k = 0; k < steps; ++k) step(h);
+  time_ += dt;
+  record_trail();
+  sense();
+}
+
+void World::step(float h) {
+  b2Body* r = physics_->robot;
+  const float a = r->GetAngle();
+  r->SetLinearVelocity(b2Vec2(float(command_.v) * std::cos(a), float(command_.v) * std::sin(a)));
+  r->SetAngularVelocity(float(command_.omega));
+  for (auto& w : physics_->wanderers) {
+    const float s = float(w.spec.speed);
+    w.body->SetLinearVelocity(b2Vec2(s * float(std::cos(w.heading)), s * float(std::sin(w.heading))));
+  }
+  physics_->world.Step(h, config_.velocity_iterations, config_.position_iterations);
+  const double now = time_;  // turns happen at whole advance times: simple and deterministic
+  for (auto& w : physics_->wanderers) {
+    // Bounce: reflect the heading off every touching contact it is moving into.
+    for (b2ContactEdge* e = w.body->GetContactList(); e; e = e->next) {
+      if (!e->contact->IsTouching()) continue;
+      b2WorldManifold m;
+      e->contact->GetWorldManifold(&m);
+      double nx = m.normal.x, ny = m.normal.y;  // from fixture A to fixture B
+      if (e->contact->GetFixtureB()->GetBody() == w.body) nx = -nx, ny = -ny;
+      const double dx = std::cos(w.heading), dy = std::sin(w.heading);
+      const double into = dx * nx + dy * ny;
+      if (into > 0) w.heading = std::atan2(dy - 2 * into * ny, dx - 2 * into * nx);
+    }
+    if (w.spec.turn_interval > 0 && now >= w.next_turn) {
+      w.heading = wrap_angle(w.heading + w.spec.turn_jitter * (2 * w.rng.uniform() - 1));
+      w.next_turn += w.spec.turn_interval;
+    }
+  }
+}
+
+void World::sense() {
+  sensors_.sense(physics_->world, *physics_->robot, ranges_.data());
+  config_.discretizer.states(ranges_.data(), states_.data(), ranges_.size());
+}
+
+void World::record_trail() {
+  const b2Vec2 p = physics_->robot->GetPosition();
+  trail_[trail_head_] = {p.x, p.y};
+  trail_head_ = (trail_head_ + 1) % trail_.size();
+  if (trail_size_ < trail_.size()) ++trail_size_;
+}
+
+Pose World::pose() const {
+  const b2Body* r = physics_->robot;
+  return {r->GetPosition().x, r->GetPosition().y, wrap_angle(r->GetAngle())};
+}
+
+std::int64_t World::collisions() const { return physics_->counter.begun; }
+
+bool World::in_contact() const {
+  for (const b2ContactEdge* e = physics_->robot->GetContactList(); e; e = e->next)
+    if (e->contact->IsTouching()) return true;
+  return false;
+}
+
+std::vector<Segment> World::geometry() const {
+  std::vector<Segment> out = arena_.static_segments();
+  for (const auto& w : physics_->wanderers) {
+    const auto* shape = static_cast<const b2PolygonShape*>(w.body->GetFixtureList()->GetShape());
+    const b2Transform& xf = w.body->GetTransform();
+    for (int k = 0; k < shape->m_count; ++k) {
+      const b2Vec2 a = b2Mul(xf, shape->m_vertices[k]);
+      const b2Vec2 b = b2Mul(xf, shape->m_vertices[(k + 1) % shape->m_count]);
+      out.push_back({{a.x, a.y}, {b.x, b.y}});
+    }
+  }
+  return out;
+}
+
+void World::rays(Ray* out) const {
+  const b2Body* r = physics_->robot;
+  sensors_.rays({r->GetPosition().x, r->GetPosition().y, r->GetAngle()}, out);
+}
+
+std::vector<Ray> World::rays() const {
+  std::vector<Ray> out(sensor_count());
+  rays(out.data());
+  return out;
+}
+
+std::vector<Pose> World::wanderers() const {
+  std::vector<Pose> out;
+  for (const auto& w : physics_->wanderers)
+    out.push_back({w.body->GetPosition().x, w.body->GetPosition().y, wrap_angle(w.heading)});
+  return out;
+}
+
+std::vector<Point> World::footprint() const {
+  const Pose p = pose();
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  const double hl = config_.length / 2, hw = config_.width / 2;
+  std::vector<Point> out;
+  for (auto [dx, dy] : {std::pair{hl, hw}, {-hl, hw}, {-hl, -hw}, {hl, -hw}})
+    out.push_back({p.x + c * dx - s * dy, p.y + s * dx + c * dy});
+  return out;
+}
+
+std::vector<Point> World::trail() const {
+  std::vector<Point> out;
+  const std::size_t cap = trail_.size();
+  for (std::size_t i = 0; i < trail_size_; ++i) out.push_back(trail_[(trail_head_ + cap - trail_size_ + i) % cap]);
+  return out;
+}
+
+}  // namespace rapidadapt
