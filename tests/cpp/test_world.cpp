@@ -1,0 +1,205 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "rapidadapt/arena.hpp"
+#include "rapidadapt/world.hpp"
+#include "world_test_util.hpp"
+
+using namespace rapidadapt;
+
+namespace {
+
+double distance(const Pose& a, const Pose& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+void check_ranges_analytic(const World& w) {
+  const auto geometry = w.geometry();
+  const auto rays = w.rays();
+  const double max_range = w.config().sensors.max_range;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const double expected = world_test::analytic_range(rays[i], geometry, max_range);
+    CHECK_MESSAGE(std::abs(w.ranges()[i] - expected) < 1e-3, "sensor ", i, " got ", w.ranges()[i],
+                  " expected ", expected, " at (", w.pose().x, ", ", w.pose().y, ", ", w.pose().theta, ")");
+  }
+}
+
+}  // namespace
+
+TEST_CASE("ranges equal the analytic distance to the nearest wall in every built-in arena") {
+  const Pose poses[] = {{0, 0, 0}, {0.3, -0.2, 0.7}, {-0.4, 0.1, -2.0}, {0.2, 0.5, 3.0}};
+  for (const auto& name : builtin_arena_names()) {
+    CAPTURE(name);
+    World w(find_arena(name));
+    check_ranges_analytic(w);  // the start pose
+    const Pose s = w.arena().start;
+    for (const Pose& d : poses) {
+      w.place({s.x + d.x, s.y + d.y, s.theta + d.theta});
+      check_ranges_analytic(w);
+    }
+    // And while moving (wanderers included).
+    w.reset(7);
+    for (int k = 0; k < 200; ++k) {
+      w.apply(k % 60 < 40 ? World::kForward : World::kLeft);
+      w.advance(0.05);
+    }
+    check_ranges_analytic(w);
+  }
+}
+
+TEST_CASE("a ray that hits nothing reads the max range") {
+  Arena a = parse_arena(R"({"walls": [{"segment": [10, -1, 10, 1]}], "start": {"x": 0, "y": 0, "heading_deg": 0}})",
+                        "one_wall");
+  World w(a);
+  for (std::size_t i = 0; i < w.ranges().size(); ++i)
+    CHECK(w.ranges()[i] == doctest::Approx(5.0).epsilon(1e-12));
+  w.place({7.0, 0.0, 0.0});  // the wall is now within range of the forward rays
+  CHECK(w.ranges()[3] < 5.0);
+  CHECK(w.ranges()[0] == 5.0);
+  check_ranges_analytic(w);
+}
+
+TEST_CASE("forward for 10 s moves v*10 m; a turn for 6 s at 15 deg/s turns 90 deg") {
+  World w(find_arena("static_obstacle"));
+  w.place({1.0, 4.0, kPi / 2});  // open space along the left wall, facing +y
+  const Pose p0 = w.pose();
+  w.apply(World::kForward);
+  for (int k = 0; k < 200; ++k) w.advance(0.05);
+  const double moved = distance(p0, w.pose());
+  CHECK(moved == doctest::Approx(0.9).epsilon(0.01));
+  CHECK(std::abs(w.pose().theta - p0.theta) < 1e-6);
+
+  const Pose p1 = w.pose();
+  w.apply(World::kLeft);
+  for (int k = 0; k < 120; ++k) w.advance(0.05);
+  CHECK(rad_to_deg(wrap_angle(w.pose().theta - p1.theta)) == doctest::Approx(90.0).epsilon(1.0 / 90));
+  CHECK(distance(p1, w.pose()) < 1e-4);  // turning on the spot
+  w.apply(World::kRight);
+  for (int k = 0; k < 120; ++k) w.advance(0.05);
+  CHECK(std::abs(rad_to_deg(wrap_angle(w.pose().theta - p1.theta))) < 1.0);
+  CHECK(w.collisions() == 0);
+}
+
+TEST_CASE("configured speed and turn rate, added behaviors") {
+  WorldConfig c;
+  c.speed = 0.5;
+  c.turn_rate_deg = 45;
+  World w(find_arena("static_obstacle"), c);
+  w.place({1.0, 1.0, 0.0});
+  w.apply(World::kForward);
+  w.advance(2.0);
+  CHECK(w.pose().x == doctest::Approx(2.0).epsilon(0.01));
+  const int back = w.add_behavior(-0.2, 0.0);
+  CHECK(back == 3);
+  CHECK(w.behavior_count() == 4);
+  w.apply(back);
+  w.advance(1.0);
+  CHECK(w.pose().x == doctest::Approx(1.8).epsilon(0.01));
+  w.reset(0);
+  CHECK(w.behavior_count() == 4);  // added behaviors survive a reset
+}
+
+TEST_CASE("pushing into a wall stops the robot, counts a contact, never tunnels") {
+  World w(find_arena("static_obstacle"));
+  w.place({4.0, 7.0, kPi / 2});  // facing the top wall (y = 8), front 0.765 m from it
+  w.apply(World::kForward);
+  for (int k = 0; k < 600; ++k) w.advance(0.05);  // 30 s: would travel 2.7 m
+  CHECK(w.pose().y < 8.0 - 0.235 + 0.01);
+  CHECK(w.pose().y > 8.0 - 0.235 - 0.02);
+  CHECK(w.collisions() == 1);
+  CHECK(w.in_contact());
+  CHECK(w.ranges()[3] < 0.1);
+
+  SUBCASE("even very fast with coarse steps") {
+    WorldConfig c;
+    c.speed = 30.0;  // 1.5 m per 0.05 s step, far more than the robot's length
+    c.substep = 0.05;
+    World f(find_arena("static_obstacle"), c);
+    f.place({4.0, 6.0, kPi / 2});
+    f.apply(World::kForward);
+    for (int k = 0; k < 40; ++k) {
+      f.advance(0.05);
+      REQUIRE(f.pose().y < 8.0);
+    }
+    CHECK(f.collisions() >= 1);
+  }
+}
+
+TEST_CASE("the same seed gives the same run bit for bit; another seed differs where noise or wanderers are on") {
+  WorldConfig c;
+  c.sensors.noise_std = 0.02;
+  c.sensors.dropout = 0.05;
+  auto run = [&](std::uint64_t seed) {
+    World w(find_arena("dynamic_obstacles"), c, seed);
+    std::vector<double> trace;
+    for (int k = 0; k < 1200; ++k) {
+      w.apply(w.states()[3] == 0 || w.states()[4] == 0 ? World::kLeft : World::kForward);
+      w.advance(0.05);
+      const Pose p = w.pose();
+      trace.insert(trace.end(), {p.x, p.y, p.theta});
+      trace.insert(trace.end(), w.ranges().begin(), w.ranges().end());
+      for (const Pose& q : w.wanderers()) trace.insert(trace.end(), {q.x, q.y});
+    }
+    return trace;
+  };
+  const auto a = run(1), b = run(1), d = run(2);
+  CHECK(a == b);
+  CHECK(a != d);
+
+  // reset(seed) replays too
+  World w(find_arena("dynamic_obstacles"), c, 5);
+  for (int k = 0; k < 100; ++k) w.advance(0.05);
+  const Pose p = w.wanderers()[0];
+  w.reset(5);
+  for (int k = 0; k < 100; ++k) w.advance(0.05);
+  CHECK(w.wanderers()[0].x == p.x);
+  CHECK(w.wanderers()[0].y == p.y);
+
+  // Without noise and wanderers the seed changes nothing.
+  World q1(find_arena("static_obstacle"), WorldConfig{}, 1), q2(find_arena("static_obstacle"), WorldConfig{}, 2);
+  q1.apply(0), q2.apply(0);
+  q1.advance(3.0), q2.advance(3.0);
+  CHECK(q1.pose().x == q2.pose().x);
+  CHECK(q1.ranges() == q2.ranges());
+}
+
+TEST_CASE("wanderers move, stay inside and bounce off walls") {
+  World w(find_arena("dynamic_obstacles"));
+  const auto start = w.wanderers();
+  for (int k = 0; k < 20 * 600; ++k) {  // 10 minutes
+    w.advance(0.05);
+    for (const Pose& q : w.wanderers()) {
+      REQUIRE(q.x > 0.0);
+      REQUIRE(q.x < 8.0);
+      REQUIRE(q.y > 0.0);
+      REQUIRE(q.y < 8.0);
+    }
+  }
+  const auto end = w.wanderers();
+  for (std::size_t i = 0; i < start.size(); ++i) CHECK(std::hypot(end[i].x - start[i].x, end[i].y - start[i].y) > 0.01);
+}
+
+TEST_CASE("bad commands give clear errors") {
+  World w(find_arena("t_junction"));
+  CHECK_THROWS_AS(w.apply(3), std::invalid_argument);
+  CHECK_THROWS_AS(w.apply(-1), std::invalid_argument);
+  CHECK_THROWS_WITH(w.apply(7), doctest::Contains("allowed 0..2"));
+  CHECK_THROWS_WITH(w.advance(-0.1), doctest::Contains("dt must be"));
+  CHECK_THROWS_AS(w.advance(std::nan("")), std::invalid_argument);
+  CHECK_THROWS_AS(w.advance(INFINITY), std::invalid_argument);
+  CHECK_THROWS_AS(w.drive(NAN, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(w.drive(0.1, INFINITY), std::invalid_argument);
+  CHECK_THROWS_AS(w.add_behavior(NAN, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(w.place({NAN, 0, 0}), std::invalid_argument);
+  WorldConfig c;
+  c.substep = 0;
+  CHECK_THROWS_WITH(World(find_arena("t_junction"), c), doctest::Contains("substep"));
+  c = WorldConfig{};
+  c.sensors.max_range = -1;
+  CHECK_THROWS_WITH(World(find_arena("t_junction"), c), doctest::Contains("max_range"));
+  c = WorldConfig{};
+  c.discretizer = Discretizer(std::vector<std::vector<double>>{{1.0}, {1.0}});
+  CHECK_THROWS_WITH(World(find_arena("t_junction"), c), doctest::Contains("discretizer"));
+}
