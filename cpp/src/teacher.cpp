@@ -170,3 +170,22 @@ FunctionTeacher::FunctionTeacher(Function f, std::uint64_t seed) : Teacher(seed)
 }
 
 }  // namespace rapidadapt
+
+namespace rapidadapt {
+
+int behavior_from_name(const std::string& name) {
+  if (name == "forward") return World::kForward;
+  if (name == "left") return World::kLeft;
+  if (name == "right") return World::kRight;
+  throw std::invalid_argument("unknown behavior name '" + name + "'; allowed: forward, left, right");
+}
+
+Policy policy_from_name(const std::string& name) {
+  if (name == "avoid") return Policy::avoid;
+  if (name == "approach") return Policy::approach;
+  throw std::invalid_argument("unknown policy '" + name + "'; allowed: avoid, approach");
+}
+
+const char* policy_name(Policy p) { return p == Policy::avoid ? "avoid" : "approach"; }
+
+}  // namespace rapidadapt

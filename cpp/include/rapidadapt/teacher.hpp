@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -117,5 +118,16 @@ class FunctionTeacher : public Teacher {
  private:
   Function f_;
 };
+
+}  // namespace rapidadapt
+
+namespace rapidadapt {
+
+// "forward" / "left" / "right" -> World::kForward / kLeft / kRight; anything else throws
+// std::invalid_argument naming the allowed names.
+int behavior_from_name(const std::string& name);
+// "avoid" / "approach".
+Policy policy_from_name(const std::string& name);
+const char* policy_name(Policy p);
 
 }  // namespace rapidadapt

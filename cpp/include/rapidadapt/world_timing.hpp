@@ -1,0 +1,15 @@
+#pragma once
+// Timing of world ticks from C++ for the benchmark (bench/bench_world.py), so the figure has no
+// Python in it. One tick = apply(behavior) + advance(dt): the physics sub-steps and one ray cast
+// per sensor. Behaviors follow a fixed pattern (40 ticks forward, then 20 turning left), the same
+// pattern the Python and pybox2d sides of the benchmark drive.
+#include "rapidadapt/world.hpp"
+
+namespace rapidadapt {
+
+inline int timing_pattern(long tick) { return tick % 60 < 40 ? World::kForward : World::kLeft; }
+
+// Runs `ticks` ticks and returns nanoseconds per tick (steady clock).
+double time_world_ticks(World& world, long ticks, double dt = 0.05);
+
+}  // namespace rapidadapt
