@@ -1,0 +1,213 @@
+"""World from Python: ranges against our own ray/segment intersection, kinematics, contacts,
+determinism and errors."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import rapidadapt as ra
+
+ARENAS = ["t_junction", "corridor", "peoplebot_corridor", "static_obstacle", "dynamic_obstacles"]
+
+
+def analytic_ranges(world):
+    """Distance along each ray to the nearest segment of geometry(), max range if none."""
+    seg = world.geometry()
+    rays = world.rays()
+    max_range = world.config.sensors.max_range
+    out = np.full(len(rays), max_range)
+    a, b = seg[:, :2], seg[:, 2:]
+    e = b - a
+    for i, (ox, oy, dx, dy) in enumerate(rays):
+        denom = dx * e[:, 1] - dy * e[:, 0]
+        ok = np.abs(denom) > 1e-12
+        w = a - np.array([ox, oy])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / denom
+            u = (w[:, 0] * dy - w[:, 1] * dx) / denom
+        hit = ok & (t >= 0) & (u >= 0) & (u <= 1)
+        if hit.any():
+            out[i] = min(max_range, t[hit].min())
+    return out
+
+
+def test_builtin_names_and_files():
+    from rapidadapt import arenas
+
+    assert sorted(ra.arena_names()) == sorted(ARENAS)
+    assert sorted(arenas.names()) == sorted(ARENAS)
+    for name in ARENAS:
+        assert arenas.path(name).is_file()
+    assert str(arenas.directory()) in ra.arena_search_path()
+
+
+@pytest.mark.parametrize("name", ARENAS)
+def test_ranges_equal_analytic_distance(name):
+    world = ra.World(name)
+    x0, y0, th0 = world.arena.start
+    poses = [(0, 0, 0), (0.3, -0.2, 0.7), (-0.4, 0.1, -2.0), (0.2, 0.5, 3.0)]
+    for dx, dy, dth in poses:
+        world.place(x0 + dx, y0 + dy, th0 + dth)
+        np.testing.assert_allclose(world.ranges(), analytic_ranges(world), atol=1e-3)
+    world.reset(3)
+    for k in range(300):
+        world.apply(0 if k % 60 < 40 else 1)
+        world.advance(0.05)
+    np.testing.assert_allclose(world.ranges(), analytic_ranges(world), atol=1e-3)
+
+
+def test_ray_hitting_nothing_reads_max_range(tmp_path):
+    f = tmp_path / "far.json"
+    f.write_text(json.dumps({"walls": [{"segment": [20, -1, 20, 1]}], "start": {"x": 0, "y": 0}}))
+    world = ra.World(str(f))
+    assert np.all(world.ranges() == 5.0)
+    assert np.all(world.states() == 1)
+    world = ra.World(f)  # os.PathLike works too
+    assert world.arena.name == "far"
+
+
+def test_forward_and_turn_kinematics():
+    world = ra.World("static_obstacle")
+    world.place(1.0, 4.0, math.pi / 2)
+    world.apply(ra.World.FORWARD)
+    for _ in range(200):
+        world.advance(0.05)
+    x, y, th = world.pose()
+    assert math.hypot(x - 1.0, y - 4.0) == pytest.approx(0.09 * 10, rel=0.01)
+    world.apply(ra.World.LEFT)
+    for _ in range(120):
+        world.advance(0.05)
+    turned = math.degrees(math.remainder(world.pose()[2] - th, 2 * math.pi))
+    assert turned == pytest.approx(90.0, abs=1.0)
+    assert world.collisions == 0
+
+
+def test_push_into_wall_stops_and_counts_a_contact():
+    world = ra.World("static_obstacle")
+    world.place(4.0, 7.0, math.pi / 2)
+    world.apply(0)
+    for _ in range(600):
+        world.advance(0.05)
+        assert world.pose()[1] < 8.0
+    assert world.pose()[1] == pytest.approx(8.0 - 0.235, abs=0.02)
+    assert world.collisions == 1
+    assert world.in_contact
+
+
+def test_determinism_bit_for_bit():
+    cfg = ra.WorldConfig(sensors=ra.SensorLayout(noise_std=0.03, dropout=0.05))
+
+    def run(seed):
+        w = ra.World("dynamic_obstacles", seed=seed, config=cfg)
+        trace = []
+        for k in range(600):
+            w.apply(1 if w.states()[3] == 0 else 0)
+            w.advance(0.05)
+            trace.append(np.concatenate([w.pose(), w.ranges(), w.wanderers().ravel()]))
+        return np.array(trace)
+
+    a, b, c = run(4), run(4), run(5)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_reset_replays_and_restart_keeps_time():
+    w = ra.World("dynamic_obstacles", seed=2)
+    w.apply(0)
+    for _ in range(50):
+        w.advance(0.05)
+    p, g = w.pose(), w.geometry()
+    w.reset()
+    assert w.time == 0.0
+    w.apply(0)
+    for _ in range(50):
+        w.advance(0.05)
+    assert w.pose() == p
+    assert np.array_equal(w.geometry(), g)
+    w.restart()
+    assert w.pose()[:2] == pytest.approx(w.arena.start[:2], abs=1e-6)
+    assert w.time == pytest.approx(2.5)
+
+
+def test_geometry_includes_wanderers_where_they_are():
+    w = ra.World("dynamic_obstacles")
+    n_static = len(w.arena.static_segments())
+    g0 = w.geometry()
+    assert g0.shape == (n_static + 3 * 8, 4)
+    for _ in range(40):
+        w.advance(0.05)
+    g1 = w.geometry()
+    assert np.array_equal(g0[:n_static], g1[:n_static])
+    assert not np.array_equal(g0[n_static:], g1[n_static:])
+
+
+def test_configuration():
+    cfg = ra.WorldConfig(speed=0.3, turn_rate_deg=30.0,
+                         sensors=ra.SensorLayout(angles_deg=[45, 0, -45], max_range=3.0),
+                         discretizer=ra.Discretizer([0.5, 1.5]))
+    w = ra.World("static_obstacle", config=cfg)
+    assert w.sensor_count == 3
+    assert w.ranges().shape == (3,)
+    assert set(w.states()) <= {0, 1, 2}
+    assert w.discretizer.cardinalities(3) == [3, 3, 3]
+    assert w.config.speed == 0.3
+    back = w.add_behavior(-0.1, 0.0)
+    assert back == 3 and w.behavior_count == 4
+    np.testing.assert_allclose(w.behaviors()[1], [0.0, 30.0])
+    d = ra.Discretizer()
+    assert list(d.states([0.5, 1.0, 3.0])) == [0, 1, 1]
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda w: w.advance(-0.1), "dt must be"),
+    (lambda w: w.advance(float("nan")), "dt must be"),
+    (lambda w: w.advance(float("inf")), "dt must be"),
+    (lambda w: w.apply(3), "allowed 0..2"),
+    (lambda w: w.drive(float("nan"), 0.0), "finite"),
+    (lambda w: w.drive(0.1, float("inf")), "finite"),
+    (lambda w: w.add_behavior(0.1, float("nan")), "finite"),
+    (lambda w: w.place(float("nan"), 0, 0), "finite"),
+    (lambda w: w.render(scale=-1), "scale"),
+])
+def test_bad_commands_raise_value_error(call, match):
+    w = ra.World("t_junction")
+    with pytest.raises(ValueError, match=match):
+        call(w)
+
+
+def test_bad_arenas():
+    with pytest.raises(ValueError, match="unknown arena 'tjunction'.*t_junction"):
+        ra.World("tjunction")
+    with pytest.raises(OSError, match="cannot open"):
+        ra.World("/no/such/arena.json")
+    with pytest.raises(TypeError):
+        ra.World(42)
+    with pytest.raises(ValueError, match=r"arena file 'x.json': field 'walls\[0\].segment'.*4 numbers"):
+        ra.Arena.parse('{"walls": [{"segment": [0, 0, 1]}], "start": {"x": 0, "y": 0}}', "x.json")
+    with pytest.raises(ValueError, match="not valid JSON"):
+        ra.Arena.parse("{oops", "y.json")
+
+
+def test_bad_configuration():
+    with pytest.raises(ValueError, match="strictly increasing"):
+        ra.Discretizer([1.0, 0.5])
+    with pytest.raises(ValueError, match="dropout"):
+        ra.SensorLayout(dropout=2.0)
+    with pytest.raises(ValueError, match="positions"):
+        ra.SensorLayout(angles_deg=[0, 10], positions=[(0, 0)])
+    with pytest.raises(ValueError, match="substep"):
+        ra.WorldConfig(substep=0.0)
+    with pytest.raises(ValueError, match="discretizer"):
+        ra.World("t_junction", config=ra.WorldConfig(discretizer=ra.Discretizer([[1.0], [2.0]])))
+
+
+def test_arena_object():
+    a = ra.Arena.find("t_junction")
+    assert a.bounds == (0, 0, 8, 8)
+    assert [r.kind for r in a.regions] == ["junction", "goal", "goal"]
+    assert a.regions[0].contains(4.0, 6.75)
+    assert a.walls.shape == (8, 4)
+    w = ra.World(a, seed=1)
+    assert w.arena.name == "t_junction"
+    assert ra.Arena.find("dynamic_obstacles").wanderers[0]["speed"] == 0.15
