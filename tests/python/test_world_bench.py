@@ -1,0 +1,22 @@
+"""The world benchmark runs (quick mode); its figures are for bench/, not a pass/fail here."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).parents[2]
+
+
+def test_bench_world_quick_runs():
+    import os
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "python") + os.pathsep + env.get("PYTHONPATH", "")
+    out = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_world.py"), "--quick", "--json"],
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert result["us_per_tick"]["cpp"]["median"] > 0
+    assert result["us_per_tick"]["python"]["median"] > 0
+    if "pybox2d" in result["us_per_tick"]:
+        assert result["max_range_difference_m"] < 1e-3  # the same run on both sides
