@@ -263,6 +263,10 @@ void bind_world_class(py::module_& m) {
         return out;
       }, "(n, 2) array: each behavior's v [m/s] and turn rate [deg/s].")
       .def("apply", &World::apply, "behavior"_a, "Commands behavior 0 forward, 1 left, 2 right, or an added one.")
+      .def("apply", [](World& self, double b) {
+             throw std::invalid_argument("World.apply: behavior must be an integer index 0.." +
+                                         std::to_string(self.behavior_count() - 1) + ", got " + std::to_string(b));
+           }, "behavior"_a)
       .def("drive", [](World& self, double v, double turn_rate_deg) { self.drive(v, deg_to_rad(turn_rate_deg)); }, "v"_a,
            "turn_rate_deg"_a, "Commands a raw velocity (v m/s, turn rate deg/s).")
       .def_property_readonly("current_behavior", &World::current_behavior)
@@ -293,7 +297,7 @@ void bind_world_class(py::module_& m) {
       .def("footprint", [](const World& self) { return points_array(self.footprint()); })
       .def("trail", [](const World& self) { return points_array(self.trail()); })
       .def_property_readonly("arena", &World::arena)
-      .def_property_readonly("config", &World::config)
+      .def_property_readonly("config", [](const World& self) { return self.config(); }, "A copy of the configuration.")
       .def_property_readonly("discretizer", &World::discretizer)
       .def("render", [](const World& self, double scale, int margin, bool rays, bool trail, bool regions) {
              const Image img = render(self, RenderOptions{scale, margin, rays, trail, regions});

@@ -211,3 +211,19 @@ def test_arena_object():
     w = ra.World(a, seed=1)
     assert w.arena.name == "t_junction"
     assert ra.Arena.find("dynamic_obstacles").wanderers[0]["speed"] == 0.15
+
+
+def test_apply_rejects_non_integers_with_value_error():
+    w = ra.World("t_junction")
+    for bad in (float("nan"), float("inf"), 1.5):
+        with pytest.raises(ValueError, match="integer index 0..2"):
+            w.apply(bad)
+    w.apply(np.int64(2))
+    assert w.current_behavior == 2
+
+
+def test_config_is_a_copy():
+    w = ra.World("t_junction")
+    c = w.config
+    c.speed = 5.0
+    assert w.config.speed == 0.09
