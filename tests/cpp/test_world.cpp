@@ -203,3 +203,20 @@ TEST_CASE("bad commands give clear errors") {
   c.discretizer = Discretizer(std::vector<std::vector<double>>{{1.0}, {1.0}});
   CHECK_THROWS_WITH(World(find_arena("t_junction"), c), doctest::Contains("discretizer"));
 }
+
+TEST_CASE("a wanderer bounces straight back off a wall it meets head-on") {
+  const Arena a = parse_arena(R"({
+    "walls": [{"polygon": [[0, 0], [4, 0], [4, 4], [0, 4]]}],
+    "wanderers": [{"position": [2, 2], "heading_deg": 0, "speed": 0.5, "turn_interval": 0}],
+    "start": {"x": 0.6, "y": 0.6, "heading_deg": 90}})", "bounce");
+  World w(a);
+  double max_x = 0;
+  for (int k = 0; k < 200; ++k) {  // 10 s: 1.75 m to the wall, then back
+    w.advance(0.05);
+    max_x = std::max(max_x, w.wanderers()[0].x);
+  }
+  CHECK(max_x == doctest::Approx(4.0 - 0.25).epsilon(0.01));
+  CHECK(w.wanderers()[0].x < 2.0);
+  CHECK(std::abs(std::abs(w.wanderers()[0].theta) - kPi) < 1e-3);
+  CHECK(std::abs(w.wanderers()[0].y - 2.0) < 1e-3);
+}

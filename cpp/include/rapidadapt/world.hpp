@@ -13,7 +13,8 @@
 // advance(dt) runs n = ceil(dt / substep) equal sub-steps of dt / n, then senses once: a fixed
 // control rate gives fixed physics steps. ranges() and states() are those of the last sensing.
 // One seed gives the same run bit for bit; reset(seed) rebuilds the Box2D world from scratch.
-// After construction nothing in apply/advance/ranges/states/pose allocates.
+// Once warmed up (Box2D fills its block pools as the first contacts happen), nothing in
+// apply/advance/ranges/states/pose allocates (tests/cpp/test_world_alloc.cpp counts malloc).
 #include <cstdint>
 #include <memory>
 #include <vector>
