@@ -227,3 +227,25 @@ def test_config_is_a_copy():
     c = w.config
     c.speed = 5.0
     assert w.config.speed == 0.09
+
+
+@pytest.mark.parametrize("arena, noise", [("static_obstacle", 0.02), ("dynamic_obstacles", 0.0)])
+def test_seed_matters_only_where_noise_or_wanderers_are(arena, noise):
+    cfg = ra.WorldConfig(sensors=ra.SensorLayout(noise_std=noise))
+
+    def run(seed):
+        w = ra.World(arena, seed=seed, config=cfg)
+        out = []
+        for k in range(400):
+            w.apply(0 if k % 60 < 40 else 2)
+            w.advance(0.05)
+            out.append(np.concatenate([w.ranges(), w.geometry().ravel()]))
+        return np.array(out)
+
+    assert np.array_equal(run(1), run(1))
+    assert not np.array_equal(run(1), run(2))
+    quiet = ra.World("static_obstacle", seed=1), ra.World("static_obstacle", seed=2)
+    for w in quiet:
+        w.apply(0)
+        w.advance(5.0)
+    assert np.array_equal(quiet[0].ranges(), quiet[1].ranges())
