@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -70,8 +71,17 @@ class Reader {
     return obj.at(key);
   }
 
-  void object(const json& j, const std::string& field) const {
+  // An object whose keys are all among `allowed` (so a misspelt key is an error, not ignored).
+  void object(const json& j, const std::string& field, std::initializer_list<const char*> allowed) const {
     if (!j.is_object()) fail(field, "an object {...}, got " + describe(j));
+    for (const auto& item : j.items()) {
+      bool known = false;
+      std::string list;
+      for (const char* k : allowed) known |= item.key() == k, list += (list.empty() ? "" : ", ") + std::string(k);
+      if (!known)
+        throw std::invalid_argument("arena file '" + source_ + "': unknown field '" + (field.empty() ? "" : field + ".") +
+                                    item.key() + "'; allowed here: " + list);
+    }
   }
 
   const json* array_field(const json& root, const char* key) const {
@@ -102,7 +112,7 @@ void read_walls(const Reader& r, const json& root, Arena& a) {
   for (std::size_t i = 0; i < walls->size(); ++i) {
     const std::string field = "walls[" + std::to_string(i) + "]";
     const json& w = (*walls)[i];
-    r.object(w, field);
+    r.object(w, field, {"segment", "polygon", "polyline"});
     if (w.contains("segment")) {
       const auto v = r.numbers(w["segment"], field + ".segment", 4, "[x1, y1, x2, y2]");
       a.walls.push_back({{v[0], v[1]}, {v[2], v[3]}});
@@ -122,7 +132,7 @@ void read_obstacles(const Reader& r, const json& root, Arena& a) {
   for (std::size_t i = 0; i < obstacles->size(); ++i) {
     const std::string field = "obstacles[" + std::to_string(i) + "]";
     const json& o = (*obstacles)[i];
-    r.object(o, field);
+    r.object(o, field, {"polygon", "box", "angle_deg"});
     Obstacle ob;
     if (o.contains("polygon")) {
       ob.outline = r.points(o["polygon"], field + ".polygon", 3);
@@ -147,7 +157,7 @@ void read_wanderers(const Reader& r, const json& root, Arena& a) {
   for (std::size_t i = 0; i < wanderers->size(); ++i) {
     const std::string field = "wanderers[" + std::to_string(i) + "]";
     const json& w = (*wanderers)[i];
-    r.object(w, field);
+    r.object(w, field, {"position", "heading_deg", "speed", "radius", "seed", "turn_interval", "turn_jitter_deg"});
     WandererSpec s;
     s.position = r.point(r.member(w, "position", field), field + ".position");
     if (w.contains("heading_deg")) s.heading = deg_to_rad(r.number(w["heading_deg"], field + ".heading_deg"));
@@ -169,7 +179,7 @@ void read_wanderers(const Reader& r, const json& root, Arena& a) {
 void read_start(const Reader& r, const json& root, Arena& a) {
   if (!root.contains("start")) r.fail("start", "an object {\"x\": .., \"y\": .., \"heading_deg\": ..}");
   const json& s = root["start"];
-  r.object(s, "start");
+  r.object(s, "start", {"x", "y", "heading_deg"});
   a.start.x = r.number(r.member(s, "x", "start"), "start.x");
   a.start.y = r.number(r.member(s, "y", "start"), "start.y");
   a.start.theta = s.contains("heading_deg") ? wrap_angle(deg_to_rad(r.number(s["heading_deg"], "start.heading_deg"))) : 0.0;
@@ -188,7 +198,7 @@ void read_regions(const Reader& r, const json& root, Arena& a) {
   for (std::size_t i = 0; i < regions->size(); ++i) {
     const std::string field = "regions[" + std::to_string(i) + "]";
     const json& g = (*regions)[i];
-    r.object(g, field);
+    r.object(g, field, {"name", "kind", "box", "center", "turn"});
     Region reg;
     reg.name = g.contains("name") && g["name"].is_string() ? g["name"].get<std::string>() : "region" + std::to_string(i);
     reg.kind = region_kind(r, r.member(g, "kind", field), field + ".kind");
@@ -254,6 +264,7 @@ Arena parse_arena(const std::string& json_text, const std::string& source) {
     throw std::invalid_argument("arena file '" + source + "': not valid JSON: " + e.what());
   }
   if (!root.is_object()) r.fail("(top level)", "an object {\"walls\": [...], \"start\": {...}, ...}");
+  r.object(root, "", {"name", "description", "bounds", "walls", "obstacles", "wanderers", "start", "regions"});
   Arena a;
   a.source = source;
   a.name = root.contains("name") && root["name"].is_string() ? root["name"].get<std::string>() : stem(source);

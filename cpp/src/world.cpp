@@ -32,6 +32,84 @@ struct Wanderer {
 
 std::string num(double v) { return std::to_string(v); }
 
+b2Body* add_walls(b2World& bw, const Arena& arena) {
+  b2BodyDef def;
+  b2Body* walls = bw.CreateBody(&def);
+  for (const auto& s : arena.static_segments()) {
+    if (std::hypot(s.b.x - s.a.x, s.b.y - s.a.y) < 1e-6) continue;  // Box2D rejects degenerate edges
+    b2EdgeShape edge;
+    edge.SetTwoSided(b2Vec2(float(s.a.x), float(s.a.y)), b2Vec2(float(s.b.x), float(s.b.y)));
+    walls->CreateFixture(&edge, 0.0f);
+  }
+  return walls;
+}
+
+// A bullet so that it cannot tunnel through the (dynamic) wanderers either; no friction, so it
+// slides along a wall it meets at a slant instead of sticking.
+b2Body* add_robot(b2World& bw, const Pose& start, const WorldConfig& config) {
+  b2BodyDef def;
+  def.type = b2_dynamicBody;
+  def.bullet = true;
+  def.position.Set(float(start.x), float(start.y));
+  def.angle = float(start.theta);
+  b2Body* robot = bw.CreateBody(&def);
+  b2PolygonShape box;
+  box.SetAsBox(float(config.length / 2), float(config.width / 2));
+  b2FixtureDef fd;
+  fd.shape = &box;
+  fd.density = 1.0f;
+  fd.friction = 0.0f;
+  robot->CreateFixture(&fd);
+  return robot;
+}
+
+// Bounces off whatever it touches and moving into (mirror reflection of its heading), and
+// turns by a random angle every turn_interval seconds.
+void steer(Wanderer& w, double now) {
+  for (b2ContactEdge* e = w.body->GetContactList(); e; e = e->next) {
+    if (!e->contact->IsTouching()) continue;
+    b2WorldManifold m;
+    e->contact->GetWorldManifold(&m);
+    double nx = m.normal.x, ny = m.normal.y;  // from fixture A to fixture B
+    if (e->contact->GetFixtureB()->GetBody() == w.body) nx = -nx, ny = -ny;
+    const double dx = std::cos(w.heading), dy = std::sin(w.heading);
+    const double into = dx * nx + dy * ny;
+    if (into > 0) w.heading = std::atan2(dy - 2 * into * ny, dx - 2 * into * nx);
+  }
+  if (w.spec.turn_interval > 0 && now >= w.next_turn) {
+    w.heading = wrap_angle(w.heading + w.spec.turn_jitter * (2 * w.rng.uniform() - 1));
+    w.next_turn += w.spec.turn_interval;
+  }
+}
+
+// An octagon, so geometry() describes it exactly with segments.
+Wanderer add_wanderer(b2World& bw, const WandererSpec& spec, std::uint64_t world_seed) {
+  b2BodyDef def;
+  def.type = b2_dynamicBody;
+  def.bullet = true;
+  def.fixedRotation = true;
+  def.position.Set(float(spec.position.x), float(spec.position.y));
+  Wanderer wd;
+  wd.body = bw.CreateBody(&def);
+  b2Vec2 v[kWandererSides];
+  for (int k = 0; k < kWandererSides; ++k) {
+    const double a = 2 * kPi * k / kWandererSides;
+    v[k].Set(float(spec.radius * std::cos(a)), float(spec.radius * std::sin(a)));
+  }
+  b2PolygonShape octagon;
+  octagon.Set(v, kWandererSides);
+  b2FixtureDef fd;
+  fd.shape = &octagon;
+  fd.density = 1.0f;
+  fd.friction = 0.0f;
+  wd.body->CreateFixture(&fd);
+  wd.spec = spec;
+  wd.heading = spec.heading;
+  wd.rng.seed_with(mix_seed(world_seed, spec.seed + 1));
+  wd.next_turn = spec.turn_interval;
+  return wd;
+}
+
 }  // namespace
 
 struct World::Physics {
@@ -82,57 +160,9 @@ void World::reset(std::uint64_t seed) {
   sensors_.reseed(mix_seed(seed, 0x5e115e5ULL));
   physics_ = std::make_unique<Physics>();
   b2World& bw = physics_->world;
-
-  b2BodyDef wall_def;
-  physics_->walls = bw.CreateBody(&wall_def);
-  for (const auto& s : arena_.static_segments()) {
-    if (std::hypot(s.b.x - s.a.x, s.b.y - s.a.y) < 1e-6) continue;
-    b2EdgeShape edge;
-    edge.SetTwoSided(b2Vec2(float(s.a.x), float(s.a.y)), b2Vec2(float(s.b.x), float(s.b.y)));
-    physics_->walls->CreateFixture(&edge, 0.0f);
-  }
-
-  b2BodyDef robot_def;
-  robot_def.type = b2_dynamicBody;
-  robot_def.bullet = true;
-  robot_def.position.Set(float(arena_.start.x), float(arena_.start.y));
-  robot_def.angle = float(arena_.start.theta);
-  physics_->robot = bw.CreateBody(&robot_def);
-  b2PolygonShape box;
-  box.SetAsBox(float(config_.length / 2), float(config_.width / 2));
-  b2FixtureDef robot_fixture;
-  robot_fixture.shape = &box;
-  robot_fixture.density = 1.0f;
-  robot_fixture.friction = 0.0f;
-  physics_->robot->CreateFixture(&robot_fixture);
-
-  for (std::size_t i = 0; i < arena_.wanderers.size(); ++i) {
-    const WandererSpec& spec = arena_.wanderers[i];
-    b2BodyDef def;
-    def.type = b2_dynamicBody;
-    def.bullet = true;
-    def.fixedRotation = true;
-    def.position.Set(float(spec.position.x), float(spec.position.y));
-    Wanderer wd;
-    wd.body = bw.CreateBody(&def);
-    b2Vec2 v[kWandererSides];
-    for (int k = 0; k < kWandererSides; ++k) {
-      const double a = 2 * kPi * k / kWandererSides;
-      v[k].Set(float(spec.radius * std::cos(a)), float(spec.radius * std::sin(a)));
-    }
-    b2PolygonShape octagon;
-    octagon.Set(v, kWandererSides);
-    b2FixtureDef fd;
-    fd.shape = &octagon;
-    fd.density = 1.0f;
-    fd.friction = 0.0f;
-    wd.body->CreateFixture(&fd);
-    wd.spec = spec;
-    wd.heading = spec.heading;
-    wd.rng.seed_with(mix_seed(seed, spec.seed + 1));
-    wd.next_turn = spec.turn_interval;
-    physics_->wanderers.push_back(wd);
-  }
+  physics_->walls = add_walls(bw, arena_);
+  physics_->robot = add_robot(bw, arena_.start, config_);
+  for (const WandererSpec& spec : arena_.wanderers) physics_->wanderers.push_back(add_wanderer(bw, spec, seed));
   physics_->counter.robot = physics_->robot;
   bw.SetContactListener(&physics_->counter);
   command_ = {0.0, 0.0};  // at rest until commanded
@@ -210,24 +240,7 @@ void World::step(float h) {
     w.body->SetLinearVelocity(b2Vec2(s * float(std::cos(w.heading)), s * float(std::sin(w.heading))));
   }
   physics_->world.Step(h, config_.velocity_iterations, config_.position_iterations);
-  const double now = time_;  // turns happen at whole advance times: simple and deterministic
-  for (auto& w : physics_->wanderers) {
-    // Bounce: reflect the heading off every touching contact it is moving into.
-    for (b2ContactEdge* e = w.body->GetContactList(); e; e = e->next) {
-      if (!e->contact->IsTouching()) continue;
-      b2WorldManifold m;
-      e->contact->GetWorldManifold(&m);
-      double nx = m.normal.x, ny = m.normal.y;  // from fixture A to fixture B
-      if (e->contact->GetFixtureB()->GetBody() == w.body) nx = -nx, ny = -ny;
-      const double dx = std::cos(w.heading), dy = std::sin(w.heading);
-      const double into = dx * nx + dy * ny;
-      if (into > 0) w.heading = std::atan2(dy - 2 * into * ny, dx - 2 * into * nx);
-    }
-    if (w.spec.turn_interval > 0 && now >= w.next_turn) {
-      w.heading = wrap_angle(w.heading + w.spec.turn_jitter * (2 * w.rng.uniform() - 1));
-      w.next_turn += w.spec.turn_interval;
-    }
-  }
+  for (auto& w : physics_->wanderers) steer(w, time_);  // random turns at whole advance times
 }
 
 void World::sense() {

@@ -84,8 +84,14 @@ TEST_CASE("malformed arena files name the file, the field and what was expected"
   CHECK(bad_speed.find("wanderers[0].speed") != std::string::npos);
   const std::string no_walls = error_of(std::string("{") + kStart + "}");
   CHECK(no_walls.find("at least one wall") != std::string::npos);
+  const std::string typo = error_of(std::string(R"({"wals": [], "walls": [{"segment": [0, 0, 1, 1]}], )") + kStart + "}");
+  CHECK(typo.find("unknown field 'wals'; allowed here: name, description, bounds, walls") != std::string::npos);
+  const std::string typo2 = error_of(std::string(R"({"walls": [{"segment": [0, 0, 1, 1]}], "wanderers": [{"position": [1, 1], "sped": 1}], )") + kStart + "}");
+  CHECK(typo2.find("wanderers[0].sped") != std::string::npos);
   const std::string bad_wall = error_of(std::string(R"({"walls": [{"circle": 1}], )") + kStart + "}");
-  CHECK(bad_wall.find("\"segment\", \"polygon\" or \"polyline\"") != std::string::npos);
+  CHECK(bad_wall.find("unknown field 'walls[0].circle'; allowed here: segment, polygon, polyline") != std::string::npos);
+  const std::string empty_wall = error_of(std::string(R"({"walls": [{}], )") + kStart + "}");
+  CHECK(empty_wall.find("\"segment\", \"polygon\" or \"polyline\"") != std::string::npos);
 }
 
 TEST_CASE("unknown names and missing files") {

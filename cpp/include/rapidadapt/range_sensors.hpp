@@ -28,7 +28,7 @@ struct SensorLayout {
   double noise_std = 0.0;  // m, standard deviation of additive Gaussian noise
   double dropout = 0.0;    // probability in [0, 1] that a reading is lost (reads max_range)
 
-  // The Pioneer's front sonar ring (positions as in Stage's pioneer model), left to right.
+  // The Pioneer front sonar ring, left to right (positions close to the real ring, inside the footprint).
   static std::vector<SensorMount> pioneer_front();
   // Sensors at the given angles, all mounted at (x, y).
   static SensorLayout fan(const std::vector<double>& angles_deg, double x = 0.0, double y = 0.0);
