@@ -10,8 +10,11 @@ ROOT = Path(__file__).parents[2]
 def test_bench_world_quick_runs():
     import os
 
+    import rapidadapt
+
+    # The bench imports the same rapidadapt this test sees (installed, or python/ in a checkout).
     env = dict(os.environ)
-    env["PYTHONPATH"] = str(ROOT / "python") + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = str(Path(rapidadapt.__file__).parents[1]) + os.pathsep + env.get("PYTHONPATH", "")
     out = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_world.py"), "--quick", "--json"],
                          capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode == 0, out.stderr
