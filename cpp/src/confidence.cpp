@@ -47,7 +47,15 @@ double stirling_remainder(double z) {
 // v = diff / (k + mu) does not. Far from it, log(k / mu) keeps its digits even when mu << k.
 // The series has only positive terms; it is used out to |v| < 1/2 (at most ~26 terms), where the
 // direct formula would still cancel a decimal digit.
+struct OddReciprocals {
+  std::array<double, 64> value{};
+  OddReciprocals() {
+    for (int i = 0; i < 64; ++i) value[i] = 1.0 / (2 * i + 1);
+  }
+};
+
 double deviance(double k, double mu, double diff) {
+  static const OddReciprocals odd;  // 1/(2i+1): a multiply per term instead of a division
   double v = diff / (k + mu);
   if (std::fabs(v) < 0.5) {
     double sum = diff * v;
@@ -55,13 +63,96 @@ double deviance(double k, double mu, double diff) {
     v *= v;
     for (int i = 1; i < 1000; ++i) {
       term_factor *= v;
-      const double next = sum + term_factor / (2 * i + 1);
+      const double next = sum + term_factor * (i < 64 ? odd.value[i] : 1.0 / (2 * i + 1));
       if (next == sum) return next;
       sum = next;
     }
     return sum;
   }
   return k * std::log(k / mu) - diff;
+}
+
+// Fast path for the usual case, alpha = 1 + integer counts with alpha_0 <= kMaxIntegerTotal: then
+// 1 / B(a, b) = (c-1)! / ((a-1)! (b-1)!) exactly, and x^a y^b by binary powering. Each factor is
+// within a few ulps (x = 1 - u is rounded once, which costs a * eps), so the result stays far
+// inside the 1e-12 the tests demand, with no log or exp. Factorials up to 170! are finite.
+constexpr int kMaxIntegerTotal = 170;
+
+struct Factorials {
+  std::array<double, kMaxIntegerTotal + 1> value{}, inverse{};
+  Factorials() {
+    long double f = 1.0L;
+    for (int n = 0; n <= kMaxIntegerTotal; ++n) {
+      if (n > 0) f *= n;
+      value[n] = static_cast<double>(f);
+      inverse[n] = static_cast<double>(1.0L / f);
+    }
+  }
+};
+
+const Factorials& factorials() {
+  static const Factorials table;
+  return table;
+}
+
+// x^n for 0 <= n < 256 as a product of the squares x^(2^i) selected by the bits of n. The squares
+// are shared by every element of a change vector, and the selection is a table load rather than a
+// branch (the bits of counts are unpredictable).
+class PowerLadder {
+ public:
+  explicit PowerLadder(double x) {
+    for (int i = 0; i < kBits; ++i) {
+      pick_[i][0] = 1.0;
+      pick_[i][1] = x;
+      x *= x;
+    }
+  }
+  double operator()(unsigned n) const {
+    double even = 1.0, odd = 1.0;
+    for (int i = 0; i < kBits; i += 2) {
+      even *= pick_[i][(n >> i) & 1u];
+      odd *= pick_[i + 1][(n >> (i + 1)) & 1u];
+    }
+    return even * odd;
+  }
+
+ private:
+  static constexpr int kBits = 8;
+  double pick_[kBits][2];
+};
+static_assert(kMaxIntegerTotal < 256, "PowerLadder covers exponents below 2^8");
+
+// True when every alpha is an integer and their sum is at most kMaxIntegerTotal.
+bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
+  total = 0;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const double a = alpha[k];
+    if (!(a <= kMaxIntegerTotal)) return false;
+    const int n = static_cast<int>(a);
+    if (n != a) return false;
+    total += n;
+  }
+  return total <= kMaxIntegerTotal;
+}
+
+// Below this x^a y^b could lose digits to subnormals in the products; the log path takes over.
+constexpr double kSmallestPowerProduct = 1e-280;
+
+// log_power_term with log(a) and log(b) given, so that the caller reuses them for the division.
+double log_power_term_with_logs(double a, double b, double log_a, double log_b, double u) {
+  // log[x^a y^b / B(a,b)] = -bd0(a, c x) - bd0(b, c y) + log sqrt(a b / (2 pi c))
+  //                         + delta(c) - delta(a) - delta(b),   c = a + b, y = u, x = 1 - u.
+  // Only b - c u needs care: c and c u are carried as double-doubles so that difference is exact
+  // to working precision, and a - c x = -(b - c u) follows from c x + c u = a + b.
+  double c, c_lo;
+  two_sum(a, b, c, c_lo);
+  const double cu = c * u;
+  const double cu_lo = std::fma(c, u, -cu) + c_lo * u;
+  const double d = (b - cu) - cu_lo;  // b - c u
+  const double cx = (c - cu) + (c_lo - cu_lo);
+  const double prefactor = 0.5 * (log_a + log_b - std::log(c)) - kLogSqrt2Pi;
+  return prefactor + stirling_remainder(c) - stirling_remainder(a) - stirling_remainder(b) -
+         deviance(a, cx, -d) - deviance(b, cu + cu_lo, d);
 }
 
 std::string format_number(double v) {
@@ -101,21 +192,7 @@ void check_behavior_index(int j, int m) {
   }
 }
 
-double log_power_term(double a, double b, double u) {
-  // log[x^a y^b / B(a,b)] = -bd0(a, c x) - bd0(b, c y) + log sqrt(a b / (2 pi c))
-  //                         + delta(c) - delta(a) - delta(b),   c = a + b, y = u, x = 1 - u.
-  // Only b - c u needs care: c and c u are carried as double-doubles so that difference is exact
-  // to working precision, and a - c x = -(b - c u) follows from c x + c u = a + b.
-  double c, c_lo;
-  two_sum(a, b, c, c_lo);
-  const double cu = c * u;
-  const double cu_lo = std::fma(c, u, -cu) + c_lo * u;
-  const double d = (b - cu) - cu_lo;  // b - c u
-  const double cx = (c - cu) + (c_lo - cu_lo);
-  const double prefactor = 0.5 * (std::log(a) + std::log(b) - std::log(c)) - kLogSqrt2Pi;
-  return prefactor + stirling_remainder(c) - stirling_remainder(a) - stirling_remainder(b) -
-         deviance(a, cx, -d) - deviance(b, cu + cu_lo, d);
-}
+double log_power_term(double a, double b, double u) { return log_power_term_with_logs(a, b, std::log(a), std::log(b), u); }
 
 void confidence(const ConstVectorRef& alpha, double u, VectorRef out) {
   check_alpha(alpha);
@@ -134,8 +211,17 @@ Eigen::VectorXd confidence(const ConstVectorRef& alpha, double u) {
   return out;
 }
 
-void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
-  // b_k = alpha_0 - alpha_k from a compensated total, so non-integer alphas lose nothing either.
+namespace {
+
+// dC_k on the log path (any alpha): b_k = alpha_0 - alpha_k from a compensated total, so
+// non-integer alphas lose nothing either.
+double log_path_change(double a, double b, bool observed, double u) {
+  const double log_a = std::log(a), log_b = std::log(b);
+  const double log_term = log_power_term_with_logs(a, b, log_a, log_b, u);
+  return observed ? std::exp(log_term - log_a) : -std::exp(log_term - log_b);
+}
+
+void change_by_logs(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
   double total = 0.0, total_lo = 0.0;
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
     double lo;
@@ -146,9 +232,37 @@ void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, V
     const double a = alpha[k];
     double rest, rest_lo;
     two_sum(total, -a, rest, rest_lo);
-    const double b = rest + (rest_lo + total_lo);
-    const double log_term = log_power_term(a, b, u);
-    out[k] = (k == j) ? std::exp(log_term - std::log(a)) : -std::exp(log_term - std::log(b));
+    out[k] = log_path_change(a, rest + (rest_lo + total_lo), k == j, u);
+  }
+}
+
+// k == j: x^a y^b (c-1)! / (a! (b-1)!);  k != j: -x^a y^b (c-1)! / ((a-1)! b!).
+void change_by_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
+  const Factorials& f = factorials();
+  const double x = 1.0 - u;
+  const double top = f.value[total - 1];
+  const PowerLadder x_power(x), u_power(u);
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const int a = static_cast<int>(alpha[k]), b = total - a;
+    const double powers = x_power(static_cast<unsigned>(a)) * u_power(static_cast<unsigned>(b));
+    if (powers < kSmallestPowerProduct) {
+      out[k] = log_path_change(a, b, k == j, u);
+    } else if (k == j) {
+      out[k] = powers * (top * f.inverse[a]) * f.inverse[b - 1];
+    } else {
+      out[k] = -powers * (top * f.inverse[a - 1]) * f.inverse[b];
+    }
+  }
+}
+
+}  // namespace
+
+void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
+  int total = 0;
+  if (small_integer_alphas(alpha, total)) {
+    change_by_factorials(alpha, total, j, u, out);
+  } else {
+    change_by_logs(alpha, j, u, out);
   }
 }
 
