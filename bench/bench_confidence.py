@@ -1,0 +1,199 @@
+"""Issue 7 item 1: the exact confidence change against scipy.special.betainc differences.
+
+One *evaluation* is one (alpha, j, u) -> the full change vector dC (m = 3 entries): what the
+evidence store computes for every offered datum. We report ns per evaluation and ns per element
+(= per evaluation / m). scipy computes the same vector as C(alpha + e_j) - C(alpha), with
+C_k = I_u(alpha_0 - alpha_k, alpha_k): two betainc calls per element.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from protocol import median, parse_args, row, write_rows  # noqa: E402
+from timing import paired_blocks  # noqa: E402
+
+import rapidadapt as ra  # noqa: E402
+from rapidadapt import _core  # noqa: E402
+
+M = 3
+U = 0.5
+CPP_TARGET_NS = 50.0
+PYTHON_TARGET_RATIO = 4.0
+
+
+def regimes(n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """alpha (n, 3) per regime. 'store-typical' is what the learners see: 1 + counts of a bounded
+    store (about 22 data for theta = 1e-6, u = 0.5)."""
+    counts = rng.multinomial(22, [0.6, 0.3, 0.1], size=n).astype(float)
+    near_one = np.column_stack([rng.integers(100, 1001, n), np.ones(n), np.ones(n)]).astype(float)
+    return {
+        "store-typical: alpha = 1 + counts, 22 data": 1.0 + counts,
+        "C near 1: alpha = (100..1000, 1, 1)": near_one,
+        "real alpha in [1, 1e3]": rng.uniform(1.0, 1e3, (n, M)),
+        "integer alpha in [1, 1e5]": np.floor(rng.uniform(1.0, 1e5, (n, M))),
+    }
+
+
+def scipy_change(alpha: np.ndarray, j: np.ndarray, u: float) -> np.ndarray:
+    from scipy.special import betainc
+    before = betainc(alpha.sum(1, keepdims=True) - alpha, alpha, u)
+    bumped = alpha.copy()
+    bumped[np.arange(len(alpha)), j] += 1.0
+    return betainc(bumped.sum(1, keepdims=True) - bumped, bumped, u) - before
+
+
+def scipy_scalar_change(alpha: np.ndarray, j: np.ndarray, u: float) -> list[float]:
+    from scipy.special import betainc
+    out = []
+    for a, jj in zip(alpha.tolist(), j.tolist()):
+        total = sum(a)
+        for k, ak in enumerate(a):
+            before = betainc(total - ak, ak, u)
+            after = betainc(total - ak, ak + 1.0, u) if k == jj else betainc(total + 1.0 - ak, ak, u)
+            out.append(after - before)
+    return out
+
+
+def time_regime(name, alpha, j, blocks, cpp_repeats, scalar_rows):
+    """Two tables: from C++ (timing kernel), and from Python (ours batched vs scipy)."""
+    n = alpha.shape[0]
+    cpp = [_core._time_confidence_change_ns(alpha, j, U, cpp_repeats) for _ in range(blocks)]
+    cpp_bench = f"confidence change from C++, {name}"
+    rows = [
+        row(cpp_bench, "rapidadapt C++, per evaluation (m = 3)", "ns", cpp, 1.0, f"<= {CPP_TARGET_NS:g} ns",
+            median(cpp) <= CPP_TARGET_NS, "loop inside C++ (core_timing.cpp); median of blocks"),
+        row(cpp_bench, "rapidadapt C++, per element", "ns", [t / M for t in cpp], None, None, None,
+            "per evaluation / m"),
+    ]
+    small_a, small_j = alpha[:scalar_rows], j[:scalar_rows]
+    ours_t, theirs_t, ratios = paired_blocks(
+        lambda: ra.confidence_change(alpha, j, U),
+        {"scipy vectorized": lambda: scipy_change(alpha, j, U)},
+        blocks)
+    # scipy scalar is far slower: timed on fewer rows, paired against ours on the same rows.
+    ours_s, scalar_t, scalar_ratio = paired_blocks(
+        lambda: ra.confidence_change(small_a, small_j, U),
+        {"scipy scalar": lambda: scipy_scalar_change(small_a, small_j, U)},
+        max(3, blocks // 3))
+    per_element = 1e9 / (n * M)
+    ratio_vec = median(ratios["scipy vectorized"])
+    py_bench = f"confidence change from Python, per element, {name}"
+    rows += [
+        row(py_bench, "rapidadapt ra.confidence_change(alpha (N, 3), j, u)", "ns",
+            [t * per_element for t in ours_t], 1.0, f">= {PYTHON_TARGET_RATIO:g}x faster than scipy vectorized",
+            ratio_vec >= PYTHON_TARGET_RATIO, f"N = {n} rows per call"),
+        row(py_bench, "scipy.special.betainc difference, vectorized", "ns",
+            [t * per_element for t in theirs_t["scipy vectorized"]], ratio_vec, None, None,
+            "C(alpha + e_j) - C(alpha), two betainc arrays"),
+        row(py_bench, "scipy.special.betainc difference, scalar calls", "ns",
+            [t * 1e9 / (scalar_rows * M) for t in scalar_t["scipy scalar"]], median(scalar_ratio["scipy scalar"]),
+            None, None, f"Python loop over {scalar_rows} rows; ratio paired with ours on the same rows"),
+    ]
+    return rows
+
+
+def agreement(alphas: dict[str, np.ndarray], j: np.ndarray) -> dict:
+    """Largest relative difference to scipy where the betainc difference keeps >= 10 digits."""
+    from scipy.special import betainc
+    worst, checked = 0.0, 0
+    for alpha in alphas.values():
+        ours = ra.confidence_change(alpha, j, U)
+        theirs = scipy_change(alpha, j, U)
+        before = betainc(alpha.sum(1, keepdims=True) - alpha, alpha, U)
+        good = np.abs(theirs) > 1e-6 * np.maximum(before, np.abs(theirs + before))
+        good &= np.abs(theirs) > 1e-290
+        rel = np.abs(ours[good] - theirs[good]) / np.abs(theirs[good])
+        if rel.size:
+            worst = max(worst, float(rel.max()))
+        checked += int(good.sum())
+    return row("agreement with scipy where the difference is well conditioned", "max |ours - scipy| / |scipy|",
+               "rel. error", [worst], None, "<= 1e-7", worst <= 1e-7,
+               f"{checked} elements with |dC| > 1e-6 C (betainc difference keeps >= 10 digits)")
+
+
+ACCURACY_CASES = [  # (alpha, j, u): C_j near 1, so the exact change is far below C's last digit
+    ((400.0, 1.0, 1.0), 0, 0.5),
+    ((60.0, 1.0, 1.0), 0, 0.5),
+    ((1000.0, 2.0, 1.0), 0, 0.5),
+    ((200.0, 3.0, 2.0), 0, 0.3),
+    ((1000.0, 1.0), 0, 0.5),
+    ((23.0, 1.0, 1.0), 0, 0.5),
+    ((50.0, 1.0, 1.0), 1, 0.5),
+    ((1e5, 1e5 - 500.0, 3.0), 0, 0.5),
+]
+
+
+def mpmath_change(alpha, j, u):
+    import mpmath as mp
+    with mp.workdps(50):
+        a = [mp.mpf(v) for v in alpha]
+        total = sum(a)
+        x, y = 1 - mp.mpf(u), mp.mpf(u)
+        out = []
+        for k, ak in enumerate(a):
+            bk = total - ak
+            log_term = ak * mp.log(x) + bk * mp.log(y) - (mp.loggamma(ak) + mp.loggamma(bk) - mp.loggamma(ak + bk))
+            out.append(mp.exp(log_term) / ak if k == j else -mp.exp(log_term) / bk)
+        return out
+
+
+def accuracy() -> list[dict]:
+    """Relative error of every element against mpmath at 50 digits, over ACCURACY_CASES (elements
+    whose exact value is below 1e-300 are skipped)."""
+    errors = {"ours": [], "scipy vectorized": [], "scipy scalar": []}
+    lost = {name: 0 for name in errors}
+    detail = []
+    for alpha, j, u in ACCURACY_CASES:
+        a = np.array([alpha])
+        jj = np.array([j])
+        results = {
+            "ours": ra.confidence_change(a, jj, u)[0],
+            "scipy vectorized": scipy_change(a, jj, u)[0],
+            "scipy scalar": np.array(scipy_scalar_change(a, jj, u)),
+        }
+        ref = mpmath_change(alpha, j, u)
+        for name, values in results.items():
+            for k, r in enumerate(ref):
+                if abs(r) < 1e-300:  # not representable as a normal double: no claim either way
+                    continue
+                rel = float(abs((values[k] - r) / r))
+                errors[name].append(rel)
+                lost[name] += rel > 1e-10
+        detail.append(f"{alpha}: exact {float(ref[j]):.3g}, scipy {results['scipy vectorized'][j]:.3g}")
+    bench = "accuracy against mpmath (50 digits) where the change is tiny (C near 1)"
+    n = len(errors["ours"])
+    rows = []
+    for name, label in (("ours", "rapidadapt (closed form)"), ("scipy vectorized", "scipy betainc difference, vectorized"),
+                        ("scipy scalar", "scipy betainc difference, scalar calls")):
+        rows.append(row(bench, label, "rel. error", errors[name], None,
+                        "<= 1e-12 (ours)" if name == "ours" else None,
+                        max(errors[name]) <= 1e-12 if name == "ours" else None,
+                        f"{lost[name]} of {n} elements with fewer than 10 correct digits"
+                        + ("; " + "; ".join(detail[:3]) if name == "scipy vectorized" else "")))
+    return rows
+
+
+def main() -> None:
+    args = parse_args(__doc__.splitlines()[0])
+    rng = np.random.default_rng(7)
+    n = 300 if args.quick else 4000
+    blocks = 3 if args.quick else 15
+    cpp_repeats = 5 if args.quick else 100
+    scalar_rows = 20 if args.quick else 200
+    alphas = regimes(n, rng)
+    j = rng.integers(0, M, n)
+    rows = []
+    for name, alpha in alphas.items():
+        rows += time_regime(name, alpha, j, blocks, cpp_repeats, scalar_rows)
+    rows.append(agreement(alphas, j))
+    rows += accuracy()
+    write_rows(rows, args.json)
+
+
+if __name__ == "__main__":
+    main()
