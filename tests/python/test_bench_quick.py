@@ -1,0 +1,80 @@
+"""bench/run --quick runs every benchmark once with tiny repetition counts, so none rots. It checks
+the protocol and that the answers agree, never a timing."""
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    missing = [m for m in ("river", "mpmath", "scipy", "matplotlib") if importlib.util.find_spec(m) is None]
+    if missing:
+        pytest.fail(f"the benchmarks need {missing}: install the extras with pip install .[test,plots,bench]")
+    out = tmp_path_factory.mktemp("bench")
+    env = dict(os.environ, PYTHON=sys.executable)
+    done = subprocess.run([str(REPO / "bench" / "run"), "--quick", "--results", str(out / "results.md"),
+                           "--json-dir", str(out)], cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    rows = {p.stem: json.loads(p.read_text()) for p in out.glob("bench_*.json")}
+    return out, rows
+
+
+def by_benchmark(rows, prefix):
+    return [r for r in rows if r["benchmark"].startswith(prefix)]
+
+
+def test_every_module_wrote_protocol_rows(quick_run):
+    out, rows = quick_run
+    expected = {p.stem for p in (REPO / "bench").glob("bench_*.py")}
+    assert set(rows) == expected
+    for module, module_rows in rows.items():
+        assert module_rows, module
+        for r in module_rows:
+            for key in ("median", "min", "max", "ratio_to_ours"):
+                assert r[key] is None or (isinstance(r[key], float) and math.isfinite(r[key])), (module, r)
+            if r["unit"] in ("ns", "us", "ms"):  # timings always exist
+                assert r["median"] is not None and r["min"] <= r["median"] <= r["max"], r
+            assert r["meets_target"] in (None, True, False) and (r["target"] is None) == (r["meets_target"] is None)
+
+
+def test_results_md_has_a_table_per_benchmark(quick_run):
+    out, rows = quick_run
+    text = (out / "results.md").read_text()
+    for section in ("## Machine", "## Versions", "CPU:", "numpy:", "scipy:", "river:", "mpmath:", "command:"):
+        assert section in text
+    for r in (r for module_rows in rows.values() for r in module_rows):
+        assert f"### {r['benchmark']}" in text
+
+
+def test_confidence_answers_agree(quick_run):
+    rows = quick_run[1]["bench_confidence"]
+    agreement = by_benchmark(rows, "agreement with scipy")[0]
+    assert agreement["meets_target"] and agreement["max"] <= 1e-7
+    accuracy = {r["implementation"]: r for r in by_benchmark(rows, "accuracy against mpmath")}
+    assert accuracy["rapidadapt (closed form)"]["max"] <= 1e-12
+    assert accuracy["scipy betainc difference, vectorized"]["max"] >= 0.5  # the subtraction lost every digit
+
+
+def test_adaptation_rows_name_every_rule(quick_run):
+    rows = quick_run[1]["bench_adaptation"]
+    clean = by_benchmark(rows, "adaptation time after a switch, clean teacher")
+    names = {r["implementation"].split(",")[0] for r in clean}
+    assert {"significance", "KeepAll", "ADWIN-reset naive Bayes"} <= names
+    assert any(n.startswith("Window(") for n in names) and any(n.startswith("Forgetting(") for n in names)
+    ours = [r for r in clean if r["implementation"].startswith("significance")]
+    assert all(r["max"] is not None for r in ours)  # adapted after every switch
+    assert (quick_run[0] / "adaptation_vs_duration.png").stat().st_size > 0
+
+
+def test_memory_stores_stay_bounded(quick_run):
+    rows = quick_run[1]["bench_memory"]
+    kept = {r["implementation"]: r["median"] for r in rows if "kept data" in r["implementation"]}
+    assert kept["significance: kept data at the end"] < 1000 < kept["KeepAll: kept data at the end"]
