@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -73,20 +75,71 @@ double deviance(double k, double mu, double diff) {
 }
 
 // Fast path for the usual case, alpha = 1 + integer counts with alpha_0 <= kMaxIntegerTotal: then
-// 1 / B(a, b) = (c-1)! / ((a-1)! (b-1)!) exactly, and x^a y^b by binary powering. Each factor is
-// within a few ulps (x = 1 - u is rounded once, which costs a * eps), so the result stays far
-// inside the 1e-12 the tests demand, with no log or exp. Factorials up to 170! are finite.
-constexpr int kMaxIntegerTotal = 170;
+// 1 / B(a, b) = (c-1)! / ((a-1)! (b-1)!) exactly, and x^a y^b by binary powering, with no log or
+// exp. Up to alpha_0 = 170 (a bounded store: the common case) plain doubles suffice; beyond, up to
+// 1024, every factor is held as m * 2^e (m in [1, 2)) so that neither 1024! nor 2^-1024 leaves
+// the double range. Each factor is within a few ulps; x = 1 - u is rounded once and the squarings
+// double its error, which costs about 2 a eps: at most ~3e-13 relative at alpha_0 = 1024, inside
+// the 1e-12 the tests demand.
+constexpr int kMaxIntegerTotal = 1024;
+constexpr int kLadderLevels = 11;  // exponents below 2^11
+static_assert(kMaxIntegerTotal < (1 << kLadderLevels), "the ladder must cover every exponent");
+
+struct Scaled {
+  double m = 1.0;  // in [1, 2)
+  int e = 0;
+};
+
+// v = m * 2^e for a positive normal v, by bit manipulation (frexp is a library call).
+inline Scaled split(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  const int e = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  bits = (bits & 0x800fffffffffffffULL) | (std::uint64_t{1023} << 52);
+  Scaled s;
+  std::memcpy(&s.m, &bits, sizeof bits);
+  s.e = e;
+  return s;
+}
+
+// 2^e for a normal exponent (-1022 <= e <= 1023), by bit manipulation (ldexp is a library call).
+inline double power_of_two(int e) {
+  const std::uint64_t bits = static_cast<std::uint64_t>(e + 1023) << 52;
+  double v;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
+// n! and 1/n! up to kMaxPlainTotal as doubles (170! is the largest finite one), and up to
+// kMaxIntegerTotal as m * 2^e.
+constexpr int kMaxPlainTotal = 170;
 
 struct Factorials {
-  std::array<double, kMaxIntegerTotal + 1> value{}, inverse{};
+  std::array<Scaled, kMaxIntegerTotal + 1> value{}, inverse{};
+  std::array<double, kMaxPlainTotal + 1> plain{}, plain_inverse{};
   Factorials() {
-    long double f = 1.0L;
+    long double m = 1.0L;  // n! = m * 2^e, renormalised each step so any long double suffices
+    int e = 0;
     for (int n = 0; n <= kMaxIntegerTotal; ++n) {
-      if (n > 0) f *= n;
-      value[n] = static_cast<double>(f);
-      inverse[n] = static_cast<double>(1.0L / f);
+      if (n > 0) {
+        int step;
+        m = std::frexp(m * n, &step);
+        e += step;
+      }
+      value[n] = split_long(m, e);
+      inverse[n] = split_long(1.0L / m, -e);
+      if (n <= kMaxPlainTotal) {
+        plain[n] = std::ldexp(value[n].m, value[n].e);
+        plain_inverse[n] = std::ldexp(inverse[n].m, inverse[n].e);
+      }
     }
+  }
+  static Scaled split_long(long double m, int e) {
+    int step;
+    const long double mant = std::frexp(m, &step);  // in [0.5, 1)
+    Scaled s = split(static_cast<double>(mant * 2.0L));
+    s.e += e + step - 1;
+    return s;
   }
 };
 
@@ -97,7 +150,7 @@ const Factorials& factorials() {
 
 // x^n for 0 <= n < 256 as a product of the squares x^(2^i) selected by the bits of n. The squares
 // are shared by every element of a change vector, and the selection is a table load rather than a
-// branch (the bits of counts are unpredictable).
+// branch (the bits of counts are unpredictable). Plain doubles: for alpha_0 <= kMaxPlainTotal.
 class PowerLadder {
  public:
   explicit PowerLadder(double x) {
@@ -120,7 +173,40 @@ class PowerLadder {
   static constexpr int kBits = 8;
   double pick_[kBits][2];
 };
-static_assert(kMaxIntegerTotal < 256, "PowerLadder covers exponents below 2^8");
+
+// The same with every square held as m * 2^e: for kMaxPlainTotal < alpha_0 <= kMaxIntegerTotal,
+// where x^(2^i) would underflow. Slower (the renormalisation is a dependency chain).
+class ScaledPowerLadder {
+ public:
+  ScaledPowerLadder(double x, int levels) : levels_(levels) {
+    Scaled s = split(x);
+    for (int i = 0; i < levels_; ++i) {
+      pick_[i][1] = s;
+      Scaled sq = split(s.m * s.m);
+      sq.e += 2 * s.e;
+      s = sq;
+    }
+  }
+  Scaled operator()(unsigned n) const {
+    Scaled r;  // the mantissa product stays below 2^levels: no overflow
+    for (int i = 0; i < levels_; ++i) {
+      const Scaled& p = pick_[i][(n >> i) & 1u];
+      r.m *= p.m;
+      r.e += p.e;
+    }
+    return r;
+  }
+
+ private:
+  int levels_;
+  Scaled pick_[kLadderLevels][2];
+};
+
+int bit_width(unsigned n) {
+  int w = 0;
+  for (; n != 0; n >>= 1) ++w;
+  return w;
+}
 
 // True when every alpha is an integer and their sum is at most kMaxIntegerTotal.
 bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
@@ -135,8 +221,8 @@ bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
   return total <= kMaxIntegerTotal;
 }
 
-// Below this x^a y^b could lose digits to subnormals in the products; the log path takes over.
-constexpr double kSmallestPowerProduct = 1e-280;
+// Below 2^kSmallestExponent a result would be subnormal and lose digits; the log path takes over.
+constexpr int kSmallestExponent = -1000;
 
 // log_power_term with log(a) and log(b) given, so that the caller reuses them for the division.
 double log_power_term_with_logs(double a, double b, double log_a, double log_b, double u) {
@@ -237,21 +323,45 @@ void change_by_logs(const ConstVectorRef& alpha, int j, double u, VectorRef out)
 }
 
 // k == j: x^a y^b (c-1)! / (a! (b-1)!);  k != j: -x^a y^b (c-1)! / ((a-1)! b!).
-void change_by_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
+// Below kSmallestPowerProduct x^a y^b could lose digits to subnormals; the log path takes over.
+constexpr double kSmallestPowerProduct = 1e-280;
+
+void change_by_plain_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
   const Factorials& f = factorials();
-  const double x = 1.0 - u;
-  const double top = f.value[total - 1];
-  const PowerLadder x_power(x), u_power(u);
+  const PowerLadder x_power(1.0 - u), u_power(u);
+  const double top = f.plain[total - 1];
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
     const int a = static_cast<int>(alpha[k]), b = total - a;
     const double powers = x_power(static_cast<unsigned>(a)) * u_power(static_cast<unsigned>(b));
     if (powers < kSmallestPowerProduct) {
       out[k] = log_path_change(a, b, k == j, u);
     } else if (k == j) {
-      out[k] = powers * (top * f.inverse[a]) * f.inverse[b - 1];
+      out[k] = powers * (top * f.plain_inverse[a]) * f.plain_inverse[b - 1];
     } else {
-      out[k] = -powers * (top * f.inverse[a - 1]) * f.inverse[b];
+      out[k] = -powers * (top * f.plain_inverse[a - 1]) * f.plain_inverse[b];
     }
+  }
+}
+
+void change_by_scaled_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
+  const Factorials& f = factorials();
+  const int levels = bit_width(static_cast<unsigned>(total));
+  const ScaledPowerLadder x_power(1.0 - u, levels), u_power(u, levels);
+  const Scaled& top = f.value[total - 1];
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const int a = static_cast<int>(alpha[k]), b = total - a;
+    const Scaled px = x_power(static_cast<unsigned>(a)), pu = u_power(static_cast<unsigned>(b));
+    const bool observed = k == j;
+    const Scaled& da = f.inverse[observed ? a : a - 1];
+    const Scaled& db = f.inverse[observed ? b - 1 : b];
+    const int e = px.e + pu.e + top.e + da.e + db.e;
+    if (e < kSmallestExponent) {
+      out[k] = log_path_change(a, b, observed, u);
+      continue;
+    }
+    // Every mantissa is >= 1 and the change is below 1, so e <= 0 and 2^e is a normal double.
+    const double magnitude = ((px.m * pu.m) * top.m) * (da.m * db.m) * power_of_two(e);
+    out[k] = observed ? magnitude : -magnitude;
   }
 }
 
@@ -260,7 +370,11 @@ void change_by_factorials(const ConstVectorRef& alpha, int total, int j, double 
 void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
   int total = 0;
   if (small_integer_alphas(alpha, total)) {
-    change_by_factorials(alpha, total, j, u, out);
+    if (total <= kMaxPlainTotal) {
+      change_by_plain_factorials(alpha, total, j, u, out);
+    } else {
+      change_by_scaled_factorials(alpha, total, j, u, out);
+    }
   } else {
     change_by_logs(alpha, j, u, out);
   }
