@@ -153,14 +153,20 @@ def wrong_action_table(results: dict, teacher: str, noisy: bool) -> list[dict]:
 
 
 def secondary_tables(results: dict, teacher: str) -> list[dict]:
+    notes = {
+        ("reach", OURS): "never: 22 stored data under the mean estimator give at most 23/25 = 0.92",
+        ("stored", "Forgetting"): "the sum of the decayed counts",
+        ("stored", "ADWIN"): "counts since the last reset",
+    }
     rows = []
-    for key, title, unit, note in (
-            ("reach", "time to P(new) >= 0.95", "s", "per switch; never: below 0.95 for the whole period "
-             "(ours: 22 stored data under the mean estimator give at most 23/25 = 0.92)"),
-            ("stored", "kept data at the end of each period", "data", "Forgetting: sum of decayed counts")):
+    for key, title, unit in (("reach", "time to P(new) >= 0.95", "s"),
+                             ("stored", "kept data at the end of each period", "data")):
         for interval, by_rule in results.items():
             ours = median(by_rule[OURS][key])
             for name, m in by_rule.items():
+                note = next((v for (k, prefix), v in notes.items() if k == key and name.startswith(prefix)), "")
+                if key == "reach":
+                    note = "; ".join(filter(None, [f"per switch: {fmt(m[key])}", note]))
                 rows.append(row(f"{title}, {teacher}", f"{name}, {interval:g} s intervals", unit, m[key],
                                 ratio(median(m[key]), ours), None, None, note))
     return rows
@@ -199,12 +205,17 @@ def plot(curves: dict, durations: dict, path: Path) -> None:
     for teacher, by_rule in curves.items():
         if teacher not in styles:
             continue
+        # Window and Forgetting coincide with ours when clean: distinct markers keep all visible,
+        # and ours is drawn on top.
+        markers = "osv^D"
         for i, (name, a) in enumerate(by_rule.items()):
             y = np.array([v if math.isfinite(v) else np.nan for v in a])
-            ax.plot(x, y, styles[teacher], marker="o", color=f"C{i}", lw=2.2 if name == OURS else 1.2,
+            ours = name == OURS
+            ax.plot(x, y, styles[teacher], marker=markers[i % len(markers)], color=f"C{i}", lw=2.4 if ours else 1.2,
+                    ms=11 if ours else 6, mfc="none" if ours else f"C{i}", zorder=3 if ours else 2,
                     label=name if teacher == "clean teacher" else None)
     ax.axhline(TARGET_ADAPTATION_S, color="0.5", lw=0.8, ls=":")
-    ax.text(x[0], TARGET_ADAPTATION_S * 1.08, "target 0.6 s", fontsize=7, color="0.4")
+    ax.text(x[0] * 1.6, TARGET_ADAPTATION_S * 0.82, "target 0.6 s", fontsize=7, color="0.4")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xticks(x, list(durations))
@@ -212,7 +223,7 @@ def plot(curves: dict, durations: dict, path: Path) -> None:
     ax.set_ylabel("adaptation time after the switch [s]")
     ax.set_title("Adaptation time vs previous-behavior duration (solid: clean, dashed: 5 % noisy teacher)",
                  fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -98,22 +98,32 @@ def time_regime(name, alpha, j, blocks, cpp_repeats, scalar_rows):
 
 
 def agreement(alphas: dict[str, np.ndarray], j: np.ndarray) -> dict:
-    """Largest relative difference to scipy where the betainc difference keeps >= 10 digits."""
+    """Largest relative difference to scipy where the betainc difference keeps >= 10 digits and
+    both confidences are far from underflow (betainc itself loses digits below ~1e-250). Where
+    the two still disagree by more than 1e-7, mpmath says which one is right."""
     from scipy.special import betainc
-    worst, checked = 0.0, 0
+    worst, checked, disputed, ours_right = 0.0, 0, 0, 0
     for alpha in alphas.values():
         ours = ra.confidence_change(alpha, j, U)
         theirs = scipy_change(alpha, j, U)
         before = betainc(alpha.sum(1, keepdims=True) - alpha, alpha, U)
-        good = np.abs(theirs) > 1e-6 * np.maximum(before, np.abs(theirs + before))
-        good &= np.abs(theirs) > 1e-290
-        rel = np.abs(ours[good] - theirs[good]) / np.abs(theirs[good])
-        if rel.size:
-            worst = max(worst, float(rel.max()))
+        after = theirs + before
+        good = np.abs(theirs) > 1e-6 * np.maximum(before, after)
+        good &= np.minimum(before, after) > 1e-250
+        rel = np.zeros_like(ours)
+        rel[good] = np.abs(ours[good] - theirs[good]) / np.abs(theirs[good])
+        worst = max(worst, float(rel.max()))
         checked += int(good.sum())
+        with np.errstate(divide="ignore", invalid="ignore"):
+            loose = np.abs(ours - theirs) > 1e-7 * np.abs(theirs)
+        for r, k in list(zip(*np.nonzero(loose & (np.abs(theirs) > 1e-300))))[:50]:
+            exact = float(mpmath_change(tuple(alpha[r]), int(j[r]), U)[k])
+            disputed += 1
+            ours_right += abs(ours[r, k] - exact) < abs(theirs[r, k] - exact)
     return row("agreement with scipy where the difference is well conditioned", "max |ours - scipy| / |scipy|",
                "rel. error", [worst], None, "<= 1e-7", worst <= 1e-7,
-               f"{checked} elements with |dC| > 1e-6 C (betainc difference keeps >= 10 digits)")
+               f"{checked} elements with |dC| > 1e-6 C and C > 1e-250; elsewhere {disputed} elements differ by more "
+               f"than 1e-7 (up to 50 per regime checked), and mpmath (50 digits) sides with ours in {ours_right}")
 
 
 ACCURACY_CASES = [  # (alpha, j, u): C_j near 1, so the exact change is far below C's last digit
