@@ -369,7 +369,8 @@ void change_by_scaled_factorials(const ConstVectorRef& alpha, int total, int j, 
 
 void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
   int total = 0;
-  if (small_integer_alphas(alpha, total)) {
+  // split() needs normal numbers: a subnormal u (allowed, if odd) takes the log path.
+  if (u >= std::numeric_limits<double>::min() && small_integer_alphas(alpha, total)) {
     if (total <= kMaxPlainTotal) {
       change_by_plain_factorials(alpha, total, j, u, out);
     } else {
