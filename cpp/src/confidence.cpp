@@ -213,7 +213,7 @@ bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
   total = 0;
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
     const double a = alpha[k];
-    if (!(a <= kMaxIntegerTotal)) return false;
+    if (!(a >= 1.0 && a <= kMaxIntegerTotal)) return false;  // also keeps the table indices valid
     const int n = static_cast<int>(a);
     if (n != a) return false;
     total += n;
