@@ -135,6 +135,11 @@ ACCURACY_CASES = [  # (alpha, j, u): C_j near 1, so the exact change is far belo
     ((23.0, 1.0, 1.0), 0, 0.5),
     ((50.0, 1.0, 1.0), 1, 0.5),
     ((1e5, 1e5 - 500.0, 3.0), 0, 0.5),
+    # both sides of the integer fast paths' limits (alpha_0 = 170 | 171 and 1024 | 1025)
+    ((100.0, 50.0, 20.0), 0, 0.3),
+    ((100.0, 50.0, 21.0), 1, 0.3),
+    ((600.0, 400.0, 24.0), 0, 0.5),
+    ((600.0, 400.0, 25.0), 2, 0.5),
 ]
 
 
@@ -175,7 +180,7 @@ def accuracy() -> list[dict]:
                 errors[name].append(rel)
                 lost[name] += rel > 1e-10
         detail.append(f"{alpha}: exact {float(ref[j]):.3g}, scipy {results['scipy vectorized'][j]:.3g}")
-    bench = "accuracy against mpmath (50 digits) where the change is tiny (C near 1)"
+    bench = "accuracy against mpmath (50 digits) where the change is tiny (C near 1), and at the fast paths' limits"
     n = len(errors["ours"])
     rows = []
     for name, label in (("ours", "rapidadapt (closed form)"), ("scipy vectorized", "scipy betainc difference, vectorized"),
