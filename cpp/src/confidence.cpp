@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -47,7 +49,15 @@ double stirling_remainder(double z) {
 // v = diff / (k + mu) does not. Far from it, log(k / mu) keeps its digits even when mu << k.
 // The series has only positive terms; it is used out to |v| < 1/2 (at most ~26 terms), where the
 // direct formula would still cancel a decimal digit.
+struct OddReciprocals {
+  std::array<double, 64> value{};
+  OddReciprocals() {
+    for (int i = 0; i < 64; ++i) value[i] = 1.0 / (2 * i + 1);
+  }
+};
+
 double deviance(double k, double mu, double diff) {
+  static const OddReciprocals odd;  // 1/(2i+1): a multiply per term instead of a division
   double v = diff / (k + mu);
   if (std::fabs(v) < 0.5) {
     double sum = diff * v;
@@ -55,13 +65,180 @@ double deviance(double k, double mu, double diff) {
     v *= v;
     for (int i = 1; i < 1000; ++i) {
       term_factor *= v;
-      const double next = sum + term_factor / (2 * i + 1);
+      const double next = sum + term_factor * (i < 64 ? odd.value[i] : 1.0 / (2 * i + 1));
       if (next == sum) return next;
       sum = next;
     }
     return sum;
   }
   return k * std::log(k / mu) - diff;
+}
+
+// Fast path for the usual case, alpha = 1 + integer counts with alpha_0 <= kMaxIntegerTotal: then
+// 1 / B(a, b) = (c-1)! / ((a-1)! (b-1)!) exactly, and x^a y^b by binary powering, with no log or
+// exp. Up to alpha_0 = 170 (a bounded store: the common case) plain doubles suffice; beyond, up to
+// 1024, every factor is held as m * 2^e (m in [1, 2)) so that neither 1024! nor 2^-1024 leaves
+// the double range. Each factor is within a few ulps; x = 1 - u is rounded once and the squarings
+// double its error, which costs about 2 a eps: at most ~3e-13 relative at alpha_0 = 1024, inside
+// the 1e-12 the tests demand.
+constexpr int kMaxIntegerTotal = 1024;
+constexpr int kLadderLevels = 11;  // exponents below 2^11
+static_assert(kMaxIntegerTotal < (1 << kLadderLevels), "the ladder must cover every exponent");
+
+struct Scaled {
+  double m = 1.0;  // in [1, 2)
+  int e = 0;
+};
+
+// v = m * 2^e for a positive normal v, by bit manipulation (frexp is a library call).
+inline Scaled split(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  const int e = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  bits = (bits & 0x800fffffffffffffULL) | (std::uint64_t{1023} << 52);
+  Scaled s;
+  std::memcpy(&s.m, &bits, sizeof bits);
+  s.e = e;
+  return s;
+}
+
+// 2^e for a normal exponent (-1022 <= e <= 1023), by bit manipulation (ldexp is a library call).
+inline double power_of_two(int e) {
+  const std::uint64_t bits = static_cast<std::uint64_t>(e + 1023) << 52;
+  double v;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
+// n! and 1/n! up to kMaxPlainTotal as doubles (170! is the largest finite one), and up to
+// kMaxIntegerTotal as m * 2^e.
+constexpr int kMaxPlainTotal = 170;
+
+struct Factorials {
+  std::array<Scaled, kMaxIntegerTotal + 1> value{}, inverse{};
+  std::array<double, kMaxPlainTotal + 1> plain{}, plain_inverse{};
+  Factorials() {
+    long double m = 1.0L;  // n! = m * 2^e, renormalised each step so any long double suffices
+    int e = 0;
+    for (int n = 0; n <= kMaxIntegerTotal; ++n) {
+      if (n > 0) {
+        int step;
+        m = std::frexp(m * n, &step);
+        e += step;
+      }
+      value[n] = split_long(m, e);
+      inverse[n] = split_long(1.0L / m, -e);
+      if (n <= kMaxPlainTotal) {
+        plain[n] = std::ldexp(value[n].m, value[n].e);
+        plain_inverse[n] = std::ldexp(inverse[n].m, inverse[n].e);
+      }
+    }
+  }
+  static Scaled split_long(long double m, int e) {
+    int step;
+    const long double mant = std::frexp(m, &step);  // in [0.5, 1)
+    Scaled s = split(static_cast<double>(mant * 2.0L));
+    s.e += e + step - 1;
+    return s;
+  }
+};
+
+const Factorials& factorials() {
+  static const Factorials table;
+  return table;
+}
+
+// x^n for 0 <= n < 256 as a product of the squares x^(2^i) selected by the bits of n. The squares
+// are shared by every element of a change vector, and the selection is a table load rather than a
+// branch (the bits of counts are unpredictable). Plain doubles: for alpha_0 <= kMaxPlainTotal.
+class PowerLadder {
+ public:
+  explicit PowerLadder(double x) {
+    for (int i = 0; i < kBits; ++i) {
+      pick_[i][0] = 1.0;
+      pick_[i][1] = x;
+      x *= x;
+    }
+  }
+  double operator()(unsigned n) const {
+    double even = 1.0, odd = 1.0;
+    for (int i = 0; i < kBits; i += 2) {
+      even *= pick_[i][(n >> i) & 1u];
+      odd *= pick_[i + 1][(n >> (i + 1)) & 1u];
+    }
+    return even * odd;
+  }
+
+ private:
+  static constexpr int kBits = 8;
+  double pick_[kBits][2];
+};
+
+// The same with every square held as m * 2^e: for kMaxPlainTotal < alpha_0 <= kMaxIntegerTotal,
+// where x^(2^i) would underflow. Slower (the renormalisation is a dependency chain).
+class ScaledPowerLadder {
+ public:
+  ScaledPowerLadder(double x, int levels) : levels_(levels) {
+    Scaled s = split(x);
+    for (int i = 0; i < levels_; ++i) {
+      pick_[i][1] = s;
+      Scaled sq = split(s.m * s.m);
+      sq.e += 2 * s.e;
+      s = sq;
+    }
+  }
+  Scaled operator()(unsigned n) const {
+    Scaled r;  // the mantissa product stays below 2^levels: no overflow
+    for (int i = 0; i < levels_; ++i) {
+      const Scaled& p = pick_[i][(n >> i) & 1u];
+      r.m *= p.m;
+      r.e += p.e;
+    }
+    return r;
+  }
+
+ private:
+  int levels_;
+  Scaled pick_[kLadderLevels][2];
+};
+
+int bit_width(unsigned n) {
+  int w = 0;
+  for (; n != 0; n >>= 1) ++w;
+  return w;
+}
+
+// True when every alpha is an integer and their sum is at most kMaxIntegerTotal.
+bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
+  total = 0;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const double a = alpha[k];
+    if (!(a >= 1.0 && a <= kMaxIntegerTotal)) return false;  // also keeps the table indices valid
+    const int n = static_cast<int>(a);
+    if (n != a) return false;
+    total += n;
+  }
+  return total <= kMaxIntegerTotal;
+}
+
+// Below 2^kSmallestExponent a result would be subnormal and lose digits; the log path takes over.
+constexpr int kSmallestExponent = -1000;
+
+// log_power_term with log(a) and log(b) given, so that the caller reuses them for the division.
+double log_power_term_with_logs(double a, double b, double log_a, double log_b, double u) {
+  // log[x^a y^b / B(a,b)] = -bd0(a, c x) - bd0(b, c y) + log sqrt(a b / (2 pi c))
+  //                         + delta(c) - delta(a) - delta(b),   c = a + b, y = u, x = 1 - u.
+  // Only b - c u needs care: c and c u are carried as double-doubles so that difference is exact
+  // to working precision, and a - c x = -(b - c u) follows from c x + c u = a + b.
+  double c, c_lo;
+  two_sum(a, b, c, c_lo);
+  const double cu = c * u;
+  const double cu_lo = std::fma(c, u, -cu) + c_lo * u;
+  const double d = (b - cu) - cu_lo;  // b - c u
+  const double cx = (c - cu) + (c_lo - cu_lo);
+  const double prefactor = 0.5 * (log_a + log_b - std::log(c)) - kLogSqrt2Pi;
+  return prefactor + stirling_remainder(c) - stirling_remainder(a) - stirling_remainder(b) -
+         deviance(a, cx, -d) - deviance(b, cu + cu_lo, d);
 }
 
 std::string format_number(double v) {
@@ -101,21 +278,7 @@ void check_behavior_index(int j, int m) {
   }
 }
 
-double log_power_term(double a, double b, double u) {
-  // log[x^a y^b / B(a,b)] = -bd0(a, c x) - bd0(b, c y) + log sqrt(a b / (2 pi c))
-  //                         + delta(c) - delta(a) - delta(b),   c = a + b, y = u, x = 1 - u.
-  // Only b - c u needs care: c and c u are carried as double-doubles so that difference is exact
-  // to working precision, and a - c x = -(b - c u) follows from c x + c u = a + b.
-  double c, c_lo;
-  two_sum(a, b, c, c_lo);
-  const double cu = c * u;
-  const double cu_lo = std::fma(c, u, -cu) + c_lo * u;
-  const double d = (b - cu) - cu_lo;  // b - c u
-  const double cx = (c - cu) + (c_lo - cu_lo);
-  const double prefactor = 0.5 * (std::log(a) + std::log(b) - std::log(c)) - kLogSqrt2Pi;
-  return prefactor + stirling_remainder(c) - stirling_remainder(a) - stirling_remainder(b) -
-         deviance(a, cx, -d) - deviance(b, cu + cu_lo, d);
-}
+double log_power_term(double a, double b, double u) { return log_power_term_with_logs(a, b, std::log(a), std::log(b), u); }
 
 void confidence(const ConstVectorRef& alpha, double u, VectorRef out) {
   check_alpha(alpha);
@@ -134,8 +297,17 @@ Eigen::VectorXd confidence(const ConstVectorRef& alpha, double u) {
   return out;
 }
 
-void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
-  // b_k = alpha_0 - alpha_k from a compensated total, so non-integer alphas lose nothing either.
+namespace {
+
+// dC_k on the log path (any alpha): b_k = alpha_0 - alpha_k from a compensated total, so
+// non-integer alphas lose nothing either.
+double log_path_change(double a, double b, bool observed, double u) {
+  const double log_a = std::log(a), log_b = std::log(b);
+  const double log_term = log_power_term_with_logs(a, b, log_a, log_b, u);
+  return observed ? std::exp(log_term - log_a) : -std::exp(log_term - log_b);
+}
+
+void change_by_logs(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
   double total = 0.0, total_lo = 0.0;
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
     double lo;
@@ -146,9 +318,66 @@ void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, V
     const double a = alpha[k];
     double rest, rest_lo;
     two_sum(total, -a, rest, rest_lo);
-    const double b = rest + (rest_lo + total_lo);
-    const double log_term = log_power_term(a, b, u);
-    out[k] = (k == j) ? std::exp(log_term - std::log(a)) : -std::exp(log_term - std::log(b));
+    out[k] = log_path_change(a, rest + (rest_lo + total_lo), k == j, u);
+  }
+}
+
+// k == j: x^a y^b (c-1)! / (a! (b-1)!);  k != j: -x^a y^b (c-1)! / ((a-1)! b!).
+// Below kSmallestPowerProduct x^a y^b could lose digits to subnormals; the log path takes over.
+constexpr double kSmallestPowerProduct = 1e-280;
+
+void change_by_plain_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
+  const Factorials& f = factorials();
+  const PowerLadder x_power(1.0 - u), u_power(u);
+  const double top = f.plain[total - 1];
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const int a = static_cast<int>(alpha[k]), b = total - a;
+    const double powers = x_power(static_cast<unsigned>(a)) * u_power(static_cast<unsigned>(b));
+    if (powers < kSmallestPowerProduct) {
+      out[k] = log_path_change(a, b, k == j, u);
+    } else if (k == j) {
+      out[k] = powers * (top * f.plain_inverse[a]) * f.plain_inverse[b - 1];
+    } else {
+      out[k] = -powers * (top * f.plain_inverse[a - 1]) * f.plain_inverse[b];
+    }
+  }
+}
+
+void change_by_scaled_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
+  const Factorials& f = factorials();
+  const int levels = bit_width(static_cast<unsigned>(total));
+  const ScaledPowerLadder x_power(1.0 - u, levels), u_power(u, levels);
+  const Scaled& top = f.value[total - 1];
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const int a = static_cast<int>(alpha[k]), b = total - a;
+    const Scaled px = x_power(static_cast<unsigned>(a)), pu = u_power(static_cast<unsigned>(b));
+    const bool observed = k == j;
+    const Scaled& da = f.inverse[observed ? a : a - 1];
+    const Scaled& db = f.inverse[observed ? b - 1 : b];
+    const int e = px.e + pu.e + top.e + da.e + db.e;
+    if (e < kSmallestExponent) {
+      out[k] = log_path_change(a, b, observed, u);
+      continue;
+    }
+    // Every mantissa is >= 1 and the change is below 1, so e <= 0 and 2^e is a normal double.
+    const double magnitude = ((px.m * pu.m) * top.m) * (da.m * db.m) * power_of_two(e);
+    out[k] = observed ? magnitude : -magnitude;
+  }
+}
+
+}  // namespace
+
+void confidence_change_unchecked(const ConstVectorRef& alpha, int j, double u, VectorRef out) {
+  int total = 0;
+  // split() needs normal numbers: a subnormal u (allowed, if odd) takes the log path.
+  if (u >= std::numeric_limits<double>::min() && small_integer_alphas(alpha, total)) {
+    if (total <= kMaxPlainTotal) {
+      change_by_plain_factorials(alpha, total, j, u, out);
+    } else {
+      change_by_scaled_factorials(alpha, total, j, u, out);
+    }
+  } else {
+    change_by_logs(alpha, j, u, out);
   }
 }
 
