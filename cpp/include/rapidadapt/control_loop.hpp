@@ -1,0 +1,93 @@
+#pragma once
+// The fixed-rate control loop (DESIGN 3, 7): sense -> teach/learn -> infer -> act -> step.
+//
+// One tick: the world's current sensor states s; the teacher's command o (or none); if o, the
+// learner observes (s, o); Bel = learner's posterior(s); the action is o when teaching, else
+// argmax Bel; the world applies it and advances one control period (fixed physics sub-steps);
+// a finished trial puts the robot back at the start; the tick is recorded in the log.
+// After construction a tick allocates nothing and does no I/O.
+//
+// Pacing: `virtual` runs ticks back to back in simulated time; `realtime` starts tick k at the
+// absolute deadline start + k * period on the steady clock (sleep_until, never sleep_for),
+// measures each tick's lateness, and on an overrun either skips the missed deadlines or runs late
+// to catch up. Simulated time advances one period per tick in both, so a virtual and a realtime
+// run of the same scenario and seed log the same ticks.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <variant>
+#include <vector>
+
+#include "rapidadapt/policy_learner.hpp"
+#include "rapidadapt/preference_learner.hpp"
+#include "rapidadapt/teacher.hpp"
+#include "rapidadapt/tick_log.hpp"
+#include "rapidadapt/world.hpp"
+
+namespace rapidadapt {
+
+enum class Pacing { virtual_time, realtime };
+enum class Overrun { skip, run_late };
+Pacing parse_pacing(const std::string& name);    // "virtual" | "realtime"
+Overrun parse_overrun(const std::string& name);  // "skip" | "late"
+std::string to_string(Pacing p);
+std::string to_string(Overrun o);
+
+struct LoopConfig {
+  double rate_hz = 20.0;  // 1 to 1000
+  Pacing pacing = Pacing::virtual_time;
+  Overrun overrun = Overrun::skip;
+  std::size_t log_capacity = 4096;  // rows of the tick log's ring buffer
+  void validate() const;            // throws std::invalid_argument
+};
+
+// Lateness of realtime ticks (start time minus deadline), over the ticks run so far.
+struct PacingReport {
+  std::int64_t ticks = 0;
+  std::int64_t overruns = 0;  // ticks that ended after the next deadline
+  std::int64_t skipped = 0;   // deadlines skipped (Overrun::skip)
+  double p50_us = 0.0, p99_us = 0.0, max_us = 0.0;
+};
+
+// The learner the loop drives (not owned).
+using LearnerRef = std::variant<PreferenceLearner*, PolicyLearner*>;
+
+class ControlLoop {
+ public:
+  // world, learner and teacher must outlive the loop. The learner's behaviors must not exceed the
+  // world's, and a policy learner needs one sensor per range sensor with matching state counts.
+  ControlLoop(World& world, LearnerRef learner, Teacher& teacher, LoopConfig config = {});
+
+  void tick();
+  // Runs `ticks` ticks with the configured pacing. After every tick, between ticks, calls
+  // between() if given (drain the log, check for a stop request); it returns false to stop.
+  PacingReport run(std::int64_t ticks, const std::function<bool()>& between = {});
+
+  double period() const { return period_; }
+  std::int64_t ticks() const { return ticks_; }
+  const LoopConfig& config() const { return config_; }
+  TickLog& log() { return log_; }
+  const TickLog& log() const { return log_; }
+  const PacingReport& pacing_report() const { return report_; }
+  World& world() { return world_; }
+  Teacher& teacher() { return teacher_; }
+  const LearnerRef& learner() const { return learner_; }
+
+ private:
+  void observe(const int* states, int behavior, Eigen::Index row);
+  void infer(const int* states, Eigen::Index row);
+  void pace_tick(std::chrono::steady_clock::time_point& deadline, std::chrono::steady_clock::duration period);
+  void summarize_lateness();
+
+  World& world_;
+  LearnerRef learner_;
+  Teacher& teacher_;
+  LoopConfig config_;
+  double period_;
+  std::int64_t ticks_ = 0;
+  TickLog log_;
+  PacingReport report_;
+  std::vector<double> lateness_us_;  // reserved before a realtime run
+};
+
+}  // namespace rapidadapt

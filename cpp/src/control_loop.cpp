@@ -1,0 +1,185 @@
+#include "rapidadapt/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace rapidadapt {
+namespace {
+
+int behaviors_of(const LearnerRef& learner) {
+  return std::visit([](const auto* l) { return l->behaviors(); }, learner);
+}
+
+void check_compatible(const World& world, const LearnerRef& learner) {
+  const int m = behaviors_of(learner);
+  if (m > world.behavior_count()) {
+    throw std::invalid_argument("the learner has " + std::to_string(m) + " behaviors but the world only " +
+                                std::to_string(world.behavior_count()) + " (add_behavior first)");
+  }
+  if (const auto* const* policy = std::get_if<PolicyLearner*>(&learner)) {
+    const int sensors = static_cast<int>(world.sensor_count());
+    if ((*policy)->sensors() != sensors) {
+      throw std::invalid_argument("the policy learner has " + std::to_string((*policy)->sensors()) +
+                                  " sensors but the world's robot has " + std::to_string(sensors));
+    }
+    for (int i = 0; i < sensors; ++i) {
+      if ((*policy)->sensor_states()[static_cast<std::size_t>(i)] != world.discretizer().cardinality(static_cast<std::size_t>(i))) {
+        throw std::invalid_argument("sensor " + std::to_string(i) + " has " +
+                                    std::to_string((*policy)->sensor_states()[static_cast<std::size_t>(i)]) +
+                                    " states in the learner but the world's discretizer gives " +
+                                    std::to_string(world.discretizer().cardinality(static_cast<std::size_t>(i))));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Pacing parse_pacing(const std::string& name) {
+  if (name == "virtual") return Pacing::virtual_time;
+  if (name == "realtime") return Pacing::realtime;
+  throw std::invalid_argument("pacing '" + name + "' is unknown: allowed are 'virtual', 'realtime'");
+}
+
+Overrun parse_overrun(const std::string& name) {
+  if (name == "skip") return Overrun::skip;
+  if (name == "late") return Overrun::run_late;
+  throw std::invalid_argument("overrun '" + name + "' is unknown: allowed are 'skip', 'late'");
+}
+
+std::string to_string(Pacing p) { return p == Pacing::virtual_time ? "virtual" : "realtime"; }
+std::string to_string(Overrun o) { return o == Overrun::skip ? "skip" : "late"; }
+
+void LoopConfig::validate() const {
+  if (!(rate_hz >= 1.0 && rate_hz <= 1000.0)) {
+    throw std::invalid_argument("rate_hz = " + std::to_string(rate_hz) + " is out of range: it must be in [1, 1000]");
+  }
+  if (log_capacity == 0) throw std::invalid_argument("log_capacity must be at least 1 row");
+}
+
+ControlLoop::ControlLoop(World& world, LearnerRef learner, Teacher& teacher, LoopConfig config)
+    : world_(world), learner_(learner), teacher_(teacher), config_(config), period_(1.0 / config.rate_hz) {
+  if (std::visit([](const auto* l) { return l == nullptr; }, learner_)) throw std::invalid_argument("learner is null");
+  config_.validate();
+  check_compatible(world_, learner_);
+  log_ = TickLog(config_.log_capacity, static_cast<int>(world_.sensor_count()), behaviors_of(learner_));
+}
+
+void ControlLoop::tick() {
+  const int* states = world_.states().data();
+  const std::optional<int> command = teacher_.command(world_.time(), world_);
+  const Eigen::Index row = log_.next_row();
+  log_.time[row] = world_.time();
+  const Pose pose = world_.pose();
+  log_.pose.row(row) << pose.x, pose.y, pose.theta;
+  for (Eigen::Index i = 0; i < log_.ranges.cols(); ++i) {
+    log_.ranges(row, i) = world_.ranges()[static_cast<std::size_t>(i)];
+    log_.states(row, i) = states[i];
+  }
+  if (command) {
+    observe(states, *command, row);
+  } else {
+    log_.prior_kept[row] = false;
+    log_.prior_change[row] = std::numeric_limits<double>::quiet_NaN();
+    log_.kept.row(row).setConstant(false);
+    log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  infer(states, row);
+  Eigen::Index best = 0;
+  log_.belief.row(row).maxCoeff(&best);
+  const int action = command ? *command : static_cast<int>(best);
+  world_.apply(action);
+  world_.advance(period_);
+  if (teacher_.episode_over(world_.time(), world_)) world_.restart();
+  log_.command[row] = command ? *command : -1;
+  log_.teaching[row] = command.has_value();
+  log_.action[row] = action;
+  log_.collisions[row] = world_.collisions();
+  ++ticks_;
+}
+
+void ControlLoop::observe(const int* states, int behavior, Eigen::Index row) {
+  if (auto* const* preference = std::get_if<PreferenceLearner*>(&learner_)) {
+    const Verdict v = (*preference)->observe(behavior);
+    log_.prior_kept[row] = v.kept;
+    log_.prior_change[row] = v.change;
+    log_.kept.row(row).setConstant(false);
+    log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  const PolicyVerdict& v = std::get<PolicyLearner*>(learner_)->observe(states, behavior);
+  log_.prior_kept[row] = v.prior.kept;
+  log_.prior_change[row] = v.prior.change;
+  for (Eigen::Index i = 0; i < log_.kept.cols(); ++i) {
+    log_.kept(row, i) = v.sensors[static_cast<std::size_t>(i)].kept;
+    log_.change(row, i) = v.sensors[static_cast<std::size_t>(i)].change;
+  }
+}
+
+void ControlLoop::infer(const int* states, Eigen::Index row) {
+  if (auto* const* preference = std::get_if<PreferenceLearner*>(&learner_)) {
+    log_.prior.row(row) = (*preference)->prior().transpose();
+    log_.belief.row(row) = (*preference)->prior().transpose();  // no sensor model: Bel is the prior
+    return;
+  }
+  const PolicyLearner* policy = std::get<PolicyLearner*>(learner_);
+  log_.prior.row(row) = policy->prior().transpose();
+  policy->posterior(states, log_.belief.row(row).data());
+}
+
+PacingReport ControlLoop::run(std::int64_t ticks, const std::function<bool()>& between) {
+  if (ticks < 0) throw std::invalid_argument("ticks = " + std::to_string(ticks) + " must be >= 0");
+  if (config_.pacing == Pacing::virtual_time) {
+    for (std::int64_t k = 0; k < ticks; ++k) {
+      tick();
+      ++report_.ticks;
+      if (between && !between()) break;
+    }
+    return report_;
+  }
+  using clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(period_));
+  lateness_us_.reserve(lateness_us_.size() + static_cast<std::size_t>(ticks));
+  auto deadline = clock::now() + period;  // the first tick waits one period: a clean start
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    pace_tick(deadline, period);
+    if (between && !between()) break;
+  }
+  summarize_lateness();
+  return report_;
+}
+
+void ControlLoop::pace_tick(std::chrono::steady_clock::time_point& deadline, std::chrono::steady_clock::duration period) {
+  using clock = std::chrono::steady_clock;
+  std::this_thread::sleep_until(deadline);
+  const auto start = clock::now();
+  lateness_us_.push_back(std::chrono::duration<double, std::micro>(start - deadline).count());
+  tick();
+  ++report_.ticks;
+  deadline += period;
+  const auto end = clock::now();
+  if (end > deadline) {
+    ++report_.overruns;
+    if (config_.overrun == Overrun::skip) {
+      const auto missed = (end - deadline) / period + 1;
+      deadline += missed * period;
+      report_.skipped += missed;
+    }
+  }
+}
+
+void ControlLoop::summarize_lateness() {
+  if (lateness_us_.empty()) return;
+  std::vector<double> sorted = lateness_us_;
+  std::sort(sorted.begin(), sorted.end());
+  auto quantile = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+  report_.p50_us = quantile(0.5);
+  report_.p99_us = quantile(0.99);
+  report_.max_us = sorted.back();
+}
+
+}  // namespace rapidadapt
