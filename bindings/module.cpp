@@ -7,5 +7,6 @@ PYBIND11_MODULE(_core, m) {
   rapidadapt::bindings::bind_core(m);
   rapidadapt::bindings::bind_network(m);
   rapidadapt::bindings::bind_world(m);
+  rapidadapt::bindings::bind_loop(m);
   rapidadapt::bindings::bind_bench(m);
 }

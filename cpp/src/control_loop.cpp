@@ -69,6 +69,12 @@ ControlLoop::ControlLoop(World& world, LearnerRef learner, Teacher& teacher, Loo
   log_ = TickLog(config_.log_capacity, static_cast<int>(world_.sensor_count()), behaviors_of(learner_));
 }
 
+void ControlLoop::reserve_log(std::size_t rows) {
+  if (rows <= log_.capacity()) return;
+  if (log_.size() > 0) throw std::logic_error("reserve_log: drain the log before growing it");
+  log_ = TickLog(rows, static_cast<int>(world_.sensor_count()), behaviors_of(learner_));
+}
+
 void ControlLoop::tick() {
   const int* states = world_.states().data();
   const std::optional<int> command = teacher_.command(world_.time(), world_);

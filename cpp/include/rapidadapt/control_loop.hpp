@@ -63,6 +63,8 @@ class ControlLoop {
   // between() if given (drain the log, check for a stop request); it returns false to stop.
   PacingReport run(std::int64_t ticks, const std::function<bool()>& between = {});
 
+  // Makes the log hold at least `rows` ticks (allocates; call it between runs, never in one).
+  void reserve_log(std::size_t rows);
   double period() const { return period_; }
   std::int64_t ticks() const { return ticks_; }
   const LoopConfig& config() const { return config_; }

@@ -1,0 +1,110 @@
+// Python bindings of the control loop. The loop keeps its world, learner and teacher alive.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "rapidadapt/control_loop.hpp"
+
+namespace py = pybind11;
+
+namespace rapidadapt::bindings {
+namespace {
+
+LearnerRef learner_ref(const py::object& learner) {
+  if (py::isinstance<PolicyLearner>(learner)) return learner.cast<PolicyLearner*>();
+  if (py::isinstance<PreferenceLearner>(learner)) return learner.cast<PreferenceLearner*>();
+  throw py::type_error("learner must be a PolicyLearner or a PreferenceLearner; got " +
+                       py::str(py::type::of(learner)).cast<std::string>());
+}
+
+// The log's rows, oldest first, as one numpy array per field; `first` skips older rows.
+py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
+  const std::size_t n = log.size() > first ? log.size() - first : 0;
+  auto gather = [&](const auto& column) {
+    using Column = std::decay_t<decltype(column)>;
+    Eigen::Matrix<typename Column::Scalar, Eigen::Dynamic, Column::ColsAtCompileTime,
+                  Column::ColsAtCompileTime == 1 ? Eigen::ColMajor : Eigen::RowMajor>
+        out(static_cast<Eigen::Index>(n), column.cols());
+    for (std::size_t k = 0; k < n; ++k) out.row(static_cast<Eigen::Index>(k)) = column.row(log.row(first + k));
+    return out;
+  };
+  py::dict d;
+  d["time"] = gather(log.time);
+  d["pose"] = gather(log.pose);
+  d["ranges"] = gather(log.ranges);
+  d["states"] = gather(log.states);
+  d["command"] = gather(log.command);
+  d["teaching"] = gather(log.teaching.matrix());
+  d["prior_kept"] = gather(log.prior_kept.matrix());
+  d["prior_change"] = gather(log.prior_change);
+  d["kept"] = gather(log.kept);
+  d["change"] = gather(log.change);
+  d["prior"] = gather(log.prior);
+  d["belief"] = gather(log.belief);
+  d["action"] = gather(log.action);
+  d["collisions"] = gather(log.collisions);
+  return d;
+}
+
+py::dict report_dict(const PacingReport& r) {
+  py::dict d;
+  d["ticks"] = r.ticks;
+  d["overruns"] = r.overruns;
+  d["skipped"] = r.skipped;
+  d["p50_us"] = r.p50_us;
+  d["p99_us"] = r.p99_us;
+  d["max_us"] = r.max_us;
+  return d;
+}
+
+}  // namespace
+
+void bind_loop(py::module_& m) {
+  py::class_<ControlLoop>(m, "ControlLoop",
+                          "The fixed-rate loop: sense -> teach/learn -> infer -> act -> step (DESIGN 3).")
+      .def(py::init([](World& world, const py::object& learner, Teacher& teacher, double rate_hz,
+                       const std::string& pacing, const std::string& overrun, std::size_t log_capacity) {
+             LoopConfig config{rate_hz, parse_pacing(pacing), parse_overrun(overrun), log_capacity};
+             return std::make_unique<ControlLoop>(world, learner_ref(learner), teacher, config);
+           }),
+           py::arg("world"), py::arg("learner"), py::arg("teacher"), py::arg("rate_hz") = 20.0, py::kw_only(),
+           py::arg("pacing") = "virtual", py::arg("overrun") = "skip", py::arg("log_capacity") = 4096,
+           py::keep_alive<1, 2>(), py::keep_alive<1, 3>(), py::keep_alive<1, 4>())
+      .def("run_ticks",
+           [](ControlLoop& loop, std::int64_t ticks) {
+             if (ticks < 0) throw py::value_error("ticks = " + std::to_string(ticks) + " must be >= 0");
+             loop.log().clear();
+             loop.reserve_log(static_cast<std::size_t>(ticks));
+             {
+               py::gil_scoped_release release;  // C++ teachers never touch Python; Python teachers re-acquire
+               loop.run(ticks);
+             }
+             py::dict d = log_arrays(loop.log());
+             loop.log().clear();
+             return d;
+           },
+           py::arg("ticks"), "Run `ticks` ticks; returns the log of those ticks, one numpy array per field.")
+      .def("step",
+           [](ControlLoop& loop) {
+             loop.tick();
+             py::dict d = log_arrays(loop.log(), loop.log().size() - 1);
+             return d;
+           },
+           "One tick (for users driving their own loop); returns that tick's log row as arrays of length 1.")
+      .def("drain", [](ControlLoop& loop) {
+             py::dict d = log_arrays(loop.log());
+             loop.log().clear();
+             return d;
+           }, "The ticks logged since the last drain (oldest first), and clears the log.")
+      .def_property_readonly("ticks", &ControlLoop::ticks)
+      .def_property_readonly("period", &ControlLoop::period)
+      .def_property_readonly("rate_hz", [](const ControlLoop& l) { return l.config().rate_hz; })
+      .def_property_readonly("pacing", [](const ControlLoop& l) { return to_string(l.config().pacing); })
+      .def_property_readonly("dropped", [](const ControlLoop& l) { return l.log().dropped(); })
+      .def_property_readonly("lateness", [](const ControlLoop& l) { return report_dict(l.pacing_report()); },
+                             "Realtime pacing: ticks, overruns, skipped, p50_us, p99_us, max_us.")
+      .def_property_readonly("world", &ControlLoop::world, py::return_value_policy::reference_internal)
+      .def_property_readonly("teacher", &ControlLoop::teacher, py::return_value_policy::reference_internal);
+}
+
+}  // namespace rapidadapt::bindings
