@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 #include "rapidadapt/control_loop.hpp"
+#include "rapidadapt/run.hpp"
 
 namespace py = pybind11;
 
@@ -34,6 +35,7 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   d["ranges"] = gather(log.ranges);
   d["states"] = gather(log.states);
   d["command"] = gather(log.command);
+  d["intended"] = gather(log.intended);
   d["teaching"] = gather(log.teaching.matrix());
   d["prior_kept"] = gather(log.prior_kept.matrix());
   d["prior_change"] = gather(log.prior_change);
@@ -41,9 +43,22 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   d["change"] = gather(log.change);
   d["prior"] = gather(log.prior);
   d["belief"] = gather(log.belief);
+  d["predicted"] = gather(log.predicted);
   d["action"] = gather(log.action);
   d["collisions"] = gather(log.collisions);
   return d;
+}
+
+// A scenario by name or file, with the overrides a Python caller gave.
+ScenarioSpec resolved_spec(const std::string& name_or_path, const py::object& seed, const py::object& duration_s,
+                           const py::object& rate_hz) {
+  ScenarioSpec spec = find_scenario(name_or_path);
+  if (!seed.is_none()) spec.seed = seed.cast<std::uint64_t>();
+  if (!duration_s.is_none()) spec.duration_s = duration_s.cast<double>();
+  if (!rate_hz.is_none()) spec.rate_hz = rate_hz.cast<double>();
+  if (!(spec.duration_s >= 0)) throw py::value_error("duration_s must be >= 0");
+  LoopConfig{spec.rate_hz, spec.pacing, spec.overrun, 1}.validate();
+  return spec;
 }
 
 py::dict report_dict(const PacingReport& r) {
@@ -105,6 +120,45 @@ void bind_loop(py::module_& m) {
                              "Realtime pacing: ticks, overruns, skipped, p50_us, p99_us, max_us.")
       .def_property_readonly("world", &ControlLoop::world, py::return_value_policy::reference_internal)
       .def_property_readonly("teacher", &ControlLoop::teacher, py::return_value_policy::reference_internal);
+
+  py::class_<Scenario>(m, "Scenario", "A built-in or JSON scenario with its world, learner, teacher and loop.")
+      .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
+             return std::make_unique<Scenario>(resolved_spec(name_or_path, seed, duration_s, rate_hz));
+           }),
+           py::arg("name_or_path"), py::kw_only(), py::arg("seed") = py::none(), py::arg("duration_s") = py::none(),
+           py::arg("rate_hz") = py::none())
+      .def_property_readonly("loop", py::overload_cast<>(&Scenario::loop), py::return_value_policy::reference_internal)
+      .def_property_readonly("world", py::overload_cast<>(&Scenario::world), py::return_value_policy::reference_internal)
+      .def_property_readonly("teacher", &Scenario::teacher, py::return_value_policy::reference_internal)
+      .def_property_readonly("learner",
+                             [](py::object self) -> py::object {
+                               auto& s = self.cast<Scenario&>();
+                               return std::visit([&](auto& l) { return py::cast(&l, py::return_value_policy::reference_internal, self); },
+                                                 s.learner());
+                             })
+      .def_property_readonly("name", [](const Scenario& s) { return s.spec().name; })
+      .def_property_readonly("duration_s", [](const Scenario& s) { return s.spec().duration_s; })
+      .def_property_readonly("rate_hz", [](const Scenario& s) { return s.spec().rate_hz; })
+      .def("to_json", [](const Scenario& s) { return s.spec().to_json(); }, "The resolved scenario as JSON.");
+  m.def("scenario_names", &builtin_scenario_names, "Names of the built-in scenarios.");
+
+  py::class_<Run>(m, "Run", "A scenario run as rapidadapt-run does it: CSV log, run checkpoints, resume, summary.")
+      .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
+             return std::make_unique<Run>(resolved_spec(name_or_path, seed, duration_s, rate_hz));
+           }),
+           py::arg("name_or_path"), py::kw_only(), py::arg("seed") = py::none(), py::arg("duration_s") = py::none(),
+           py::arg("rate_hz") = py::none())
+      .def("resume", &Run::resume, py::arg("checkpoint"))
+      .def("execute",
+           [](Run& r, const std::string& log, const std::string& checkpoint, double every) {
+             py::gil_scoped_release release;
+             r.execute({log, checkpoint, every});
+           },
+           py::kw_only(), py::arg("log") = "", py::arg("checkpoint") = "", py::arg("checkpoint_every_s") = 0.0)
+      .def("save_checkpoint", &Run::save_checkpoint, py::arg("path"))
+      .def("summary", [](const Run& r) { return py::module_::import("json").attr("loads")(r.summary().to_json()); })
+      .def_property_readonly("ticks_done", &Run::ticks_done)
+      .def_property_readonly("scenario", &Run::scenario, py::return_value_policy::reference_internal);
 }
 
 }  // namespace rapidadapt::bindings

@@ -326,7 +326,9 @@ void bind_teachers(py::module_& m) {
       .def_property_readonly("error_rate", &Teacher::error_rate)
       .def_property_readonly("duty_period", &Teacher::duty_period)
       .def_property_readonly("duty_on", &Teacher::duty_on)
-      .def_property_readonly("steps", &Teacher::steps);
+      .def_property_readonly("steps", &Teacher::steps)
+      .def_property_readonly("last_decision", &Teacher::last_decision,
+                             "What the policy wanted at the last command(), teaching or not (-1: none).");
 
   py::class_<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
       .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed) {

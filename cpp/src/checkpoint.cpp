@@ -12,6 +12,8 @@
 #include <boost/crc.hpp>
 #include <nlohmann/json.hpp>
 
+#include "rule_json.hpp"
+
 namespace rapidadapt {
 namespace {
 
@@ -23,41 +25,6 @@ std::uint32_t crc32(const std::string& bytes) {
   boost::crc_32_type crc;
   crc.process_bytes(bytes.data(), bytes.size());
   return crc.checksum();
-}
-
-json rule_json(const KeepingRule& rule) {
-  if (const auto* s = std::get_if<SignificanceConfig>(&rule)) {
-    return {{"kind", "significance"}, {"theta", s->theta},     {"u", s->u},
-            {"criterion", to_string(s->criterion)},            {"liveness", s->liveness},
-            {"forget", to_string(s->forget)},                   {"capacity", s->capacity},
-            {"estimator", to_string(s->estimator)}};
-  }
-  json j = {{"estimator", to_string(estimator_of(rule))}};
-  if (std::holds_alternative<KeepAll>(rule)) j["kind"] = "keep_all";
-  if (const auto* w = std::get_if<Window>(&rule)) j.update({{"kind", "window"}, {"n", w->n}});
-  if (const auto* f = std::get_if<Forgetting>(&rule)) j.update({{"kind", "forgetting"}, {"decay", f->decay}});
-  return j;
-}
-
-KeepingRule rule_from_json(const json& j) {
-  const std::string kind = j.at("kind").get<std::string>();
-  const Estimator estimator = parse_estimator(j.at("estimator").get<std::string>());
-  KeepingRule rule;
-  if (kind == "significance") {
-    rule = SignificanceConfig{j.at("theta").get<double>(), j.at("u").get<double>(),
-                              parse_criterion(j.at("criterion").get<std::string>()), j.at("liveness").get<bool>(),
-                              parse_forget(j.at("forget").get<std::string>()), j.at("capacity").get<int>(), estimator};
-  } else if (kind == "keep_all") {
-    rule = KeepAll{estimator};
-  } else if (kind == "window") {
-    rule = Window{j.at("n").get<int>(), estimator};
-  } else if (kind == "forgetting") {
-    rule = Forgetting{j.at("decay").get<double>(), estimator};
-  } else {
-    throw std::invalid_argument("rule kind '" + kind + "' is unknown: allowed are significance, keep_all, window, forgetting");
-  }
-  validate(rule);
-  return rule;
 }
 
 json store_json(const EvidenceStore& store) {
@@ -76,15 +43,16 @@ void restore_store(EvidenceStore& store, const json& j) {
                 j.at("offers").get<std::int64_t>());
 }
 
-std::string with_header(const std::string& type, const std::string& payload) {
+}  // namespace
+
+std::string seal_document(const std::string& type, const std::string& payload) {
   char crc[16];
   std::snprintf(crc, sizeof crc, "%08x", crc32(payload));
   return std::string(kMagic) + " " + std::to_string(kCheckpointVersion) + " " + type + " " +
          std::to_string(payload.size()) + " " + crc + "\n" + payload;
 }
 
-// Splits and verifies the header; returns the type and the payload.
-std::pair<std::string, std::string> open_checkpoint(const std::string& text, const std::string& origin) {
+std::pair<std::string, std::string> open_document(const std::string& text, const std::string& origin) {
   const std::size_t eol = text.find('\n');
   if (eol == std::string::npos || text.compare(0, std::strlen(kMagic), kMagic) != 0) {
     throw CheckpointError(origin + " is not a rapidadapt model checkpoint (no '" + kMagic + "' header)");
@@ -121,12 +89,10 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-}  // namespace
-
 std::string checkpoint_text(const PreferenceLearner& learner) {
-  const json payload = {{"behaviors", learner.behaviors()}, {"rule", rule_json(learner.store().rule())},
+  const json payload = {{"behaviors", learner.behaviors()}, {"rule", rule_to_json(learner.store().rule())},
                         {"store", store_json(learner.store())}};
-  return with_header("PreferenceLearner", payload.dump());
+  return seal_document("PreferenceLearner", payload.dump());
 }
 
 std::string checkpoint_text(const PolicyLearner& learner) {
@@ -135,13 +101,13 @@ std::string checkpoint_text(const PolicyLearner& learner) {
     for (int d = 0; d < learner.sensor_states()[static_cast<std::size_t>(i)]; ++d) stores.push_back(store_json(learner.store(i, d)));
   }
   const json payload = {{"behaviors", learner.behaviors()},       {"sensor_states", learner.sensor_states()},
-                        {"rule", rule_json(learner.rule())},        {"prior_store", store_json(learner.prior_store())},
+                        {"rule", rule_to_json(learner.rule())},        {"prior_store", store_json(learner.prior_store())},
                         {"stores", stores}};
-  return with_header("PolicyLearner", payload.dump());
+  return seal_document("PolicyLearner", payload.dump());
 }
 
 Learner learner_from_checkpoint(const std::string& text, const std::string& origin) {
-  const auto [type, payload] = open_checkpoint(text, origin);
+  const auto [type, payload] = open_document(text, origin);
   try {
     const json j = json::parse(payload);
     const int m = j.at("behaviors").get<int>();

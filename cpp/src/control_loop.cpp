@@ -86,6 +86,9 @@ void ControlLoop::tick() {
     log_.ranges(row, i) = world_.ranges()[static_cast<std::size_t>(i)];
     log_.states(row, i) = states[i];
   }
+  infer(states, row);  // before learning: what the robot would do here now
+  log_.belief.row(row).maxCoeff(&best_before_);
+  log_.predicted[row] = static_cast<int>(best_before_);
   if (command) {
     observe(states, *command, row);
   } else {
@@ -94,7 +97,7 @@ void ControlLoop::tick() {
     log_.kept.row(row).setConstant(false);
     log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
-  infer(states, row);
+  if (command) infer(states, row);  // after learning (unchanged when nothing was taught)
   Eigen::Index best = 0;
   log_.belief.row(row).maxCoeff(&best);
   const int action = command ? *command : static_cast<int>(best);
@@ -102,6 +105,7 @@ void ControlLoop::tick() {
   world_.advance(period_);
   if (teacher_.episode_over(world_.time(), world_)) world_.restart();
   log_.command[row] = command ? *command : -1;
+  log_.intended[row] = teacher_.last_decision();
   log_.teaching[row] = command.has_value();
   log_.action[row] = action;
   log_.collisions[row] = world_.collisions();

@@ -11,6 +11,7 @@ namespace rapidadapt {
 std::optional<int> Teacher::command(double t, const World& world) {
   ++steps_;
   std::optional<int> b = decide(t, world);
+  last_decision_ = b ? *b : -1;
   if (!b || !teaching(t)) return std::nullopt;
   const int n = world.behavior_count();
   if (error_rate_ > 0 && n > 1 && rng_.uniform() < error_rate_) {

@@ -14,6 +14,7 @@ TickLog::TickLog(std::size_t capacity, int sensors, int behaviors) {
   ranges.resize(n, sensors);
   states.resize(n, sensors);
   command.resize(n);
+  intended.resize(n);
   teaching.resize(n);
   prior_kept.resize(n);
   prior_change.resize(n);
@@ -21,6 +22,7 @@ TickLog::TickLog(std::size_t capacity, int sensors, int behaviors) {
   change.resize(n, sensors);
   prior.resize(n, behaviors);
   belief.resize(n, behaviors);
+  predicted.resize(n);
   action.resize(n);
   collisions.resize(n);
 }
@@ -39,12 +41,12 @@ std::string TickLog::csv_header() const {
   std::string h = "time,x,y,theta";
   for (Eigen::Index i = 0; i < ranges.cols(); ++i) h += ",range" + std::to_string(i);
   for (Eigen::Index i = 0; i < states.cols(); ++i) h += ",state" + std::to_string(i);
-  h += ",command,teaching,prior_kept,prior_change";
+  h += ",command,intended,teaching,prior_kept,prior_change";
   for (Eigen::Index i = 0; i < kept.cols(); ++i) h += ",kept" + std::to_string(i);
   for (Eigen::Index i = 0; i < change.cols(); ++i) h += ",change" + std::to_string(i);
   for (Eigen::Index b = 0; b < prior.cols(); ++b) h += ",prior" + std::to_string(b);
   for (Eigen::Index b = 0; b < belief.cols(); ++b) h += ",belief" + std::to_string(b);
-  return h + ",action,collisions\n";
+  return h + ",predicted,action,collisions\n";
 }
 
 namespace {
@@ -63,6 +65,7 @@ void TickLog::append_csv_row(std::size_t k, std::string& out) const {
   for (Eigen::Index c = 0; c < ranges.cols(); ++c) out += ',', put(out, ranges(r, c));
   for (Eigen::Index c = 0; c < states.cols(); ++c) out += ',', put(out, static_cast<long long>(states(r, c)));
   out += ',', put(out, static_cast<long long>(command[r]));
+  out += ',', put(out, static_cast<long long>(intended[r]));
   out += ',', put(out, static_cast<long long>(teaching[r]));
   out += ',', put(out, static_cast<long long>(prior_kept[r]));
   out += ',', put(out, prior_change[r]);
@@ -70,6 +73,7 @@ void TickLog::append_csv_row(std::size_t k, std::string& out) const {
   for (Eigen::Index c = 0; c < change.cols(); ++c) out += ',', put(out, change(r, c));
   for (Eigen::Index c = 0; c < prior.cols(); ++c) out += ',', put(out, prior(r, c));
   for (Eigen::Index c = 0; c < belief.cols(); ++c) out += ',', put(out, belief(r, c));
+  out += ',', put(out, static_cast<long long>(predicted[r]));
   out += ',', put(out, static_cast<long long>(action[r]));
   out += ',', put(out, static_cast<long long>(collisions[r]));
   out += '\n';

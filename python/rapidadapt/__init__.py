@@ -6,4 +6,6 @@ experiments, plots and command line.
 from . import _core
 from ._core import *  # noqa: F401,F403  (the public C++ API, 1:1)
 
+from .loop import scenario  # noqa: E402  (adds ControlLoop.run)
+
 __version__: str = _core.__version__

@@ -41,6 +41,13 @@ Learner load_model(const std::string& path);
 PreferenceLearner load_preference_learner(const std::string& path);
 PolicyLearner load_policy_learner(const std::string& path);
 
+// The sealed-document layer under checkpoints: a header line naming the type, the payload size and
+// its CRC-32, then the payload. open_document verifies all of it (CheckpointError) and returns
+// (type, payload).
+std::string seal_document(const std::string& type, const std::string& payload);
+std::pair<std::string, std::string> open_document(const std::string& text, const std::string& origin);
+std::string read_file(const std::string& path);  // FileError when it cannot be read
+
 // Writes `contents` to `path` atomically (temporary file, fsync, rename). Throws FileError.
 void write_file_atomically(const std::string& path, const std::string& contents);
 

@@ -90,6 +90,7 @@ class ControlLoop {
   TickLog log_;
   PacingReport report_;
   std::vector<double> lateness_us_;  // reserved before a realtime run
+  Eigen::Index best_before_ = 0;
 };
 
 }  // namespace rapidadapt

@@ -35,6 +35,9 @@ class Teacher {
   double duty_period() const { return duty_period_; }
   double duty_on() const { return duty_on_; }
   std::int64_t steps() const { return steps_; }  // calls of command() so far
+  // What the user wanted at the last command(), teaching or not and before any error: the
+  // policy's own answer for the visited state (-1: none). Measures of policy adaptation use it.
+  int last_decision() const { return last_decision_; }
 
  protected:
   explicit Teacher(std::uint64_t seed = 0) : rng_(seed) {}
@@ -46,6 +49,7 @@ class Teacher {
   Rng rng_;
   double duty_period_ = 0.0, duty_on_ = 0.0, error_rate_ = 0.0;
   std::int64_t steps_ = 0;
+  int last_decision_ = -1;
 };
 
 // Drives along the arena's route: holds its heading, takes every forced turn (regions of kind

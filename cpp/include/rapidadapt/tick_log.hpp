@@ -36,6 +36,7 @@ struct TickLog {
   RowMatrixXd ranges;                    // what the tick sensed
   RowMatrixXi states;                    // the discretized ranges
   Eigen::VectorXi command;               // the teacher's behavior, -1 when not teaching
+  Eigen::VectorXi intended;              // what the teacher's policy wants, teaching or not (-1: none)
   Eigen::Array<bool, Eigen::Dynamic, 1> teaching;
   Eigen::Array<bool, Eigen::Dynamic, 1> prior_kept;
   Eigen::VectorXd prior_change;          // E of the prior store (NaN when not teaching)
@@ -43,6 +44,7 @@ struct TickLog {
   RowMatrixXd change;                    // per sensor E (NaN when not evaluated)
   RowMatrixXd prior;                     // P(B) after the tick's learning
   RowMatrixXd belief;                    // Bel(B | states) after the tick's learning
+  Eigen::VectorXi predicted;             // the learner's choice for these states before this tick's datum
   Eigen::VectorXi action;                // the behavior the robot executed
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> collisions;  // cumulative contacts after the tick
 

@@ -1,0 +1,69 @@
+#pragma once
+// One scenario run as the executable performs it: the loop, its per-tick history, the CSV log
+// drained between ticks, run checkpoints and the summary.
+//
+// A run checkpoint holds the scenario, the number of ticks done, the action of every tick and the
+// learner. The world and the teacher are deterministic given the seed and the actions, so resume()
+// replays the actions through a fresh world and teacher (no learning, microseconds per tick) and
+// then loads the learner: the resumed run continues exactly as if it had never stopped.
+#include <atomic>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "rapidadapt/scenario.hpp"
+
+namespace rapidadapt {
+
+struct SwitchSummary {
+  double time_s = 0.0;
+  std::string to;             // the new preference or policy
+  double adaptation_s = 0.0;  // +inf: did not adapt before the next switch (or the end)
+  double rapidness = 0.0;     // time to the next switch / adaptation time
+};
+
+struct RunSummary {
+  std::string scenario;
+  std::int64_t ticks = 0;
+  double simulated_s = 0.0, wall_s = 0.0;
+  std::int64_t taught = 0, collisions = 0;
+  double stored = 0.0;  // data kept by the learner's stores at the end
+  std::vector<SwitchSummary> switches;
+  PacingReport pacing;
+  bool realtime = false;
+  std::string to_json() const;
+  std::string to_text() const;
+};
+
+struct RunOptions {
+  std::string log_path;              // CSV, "" for none
+  std::string checkpoint_path;       // "" for none
+  double checkpoint_every_s = 0.0;   // simulated seconds between checkpoints, 0 = only at the end
+};
+
+class Run {
+ public:
+  explicit Run(const ScenarioSpec& spec);
+
+  // Continues from a run checkpoint of the same scenario. Throws CheckpointError otherwise.
+  void resume(const std::string& checkpoint_path);
+  // Runs to the scenario's duration, or until *stop becomes true (the tick in progress finishes).
+  void execute(const RunOptions& options, const std::atomic<bool>* stop = nullptr);
+  void save_checkpoint(const std::string& path) const;
+
+  RunSummary summary() const;
+  Scenario& scenario() { return scenario_; }
+  std::int64_t ticks_done() const { return static_cast<std::int64_t>(actions_.size()); }
+
+ private:
+  void drain(std::FILE* csv);
+  long adaptation_ticks_for(std::size_t switch_index, long begin, long end) const;
+
+  Scenario scenario_;
+  std::vector<int> actions_, predicted_, intended_, prior_choice_;
+  std::int64_t taught_ = 0;
+  double wall_s_ = 0.0;
+  std::string csv_buffer_;
+};
+
+}  // namespace rapidadapt

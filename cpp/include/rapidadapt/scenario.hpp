@@ -1,0 +1,84 @@
+#pragma once
+// A scenario: everything one run needs (arena, robot, sensors, teacher and its schedule, learner
+// and its keeping rule, rate, pacing, duration, seed), from a JSON document or by built-in name.
+// Scenario owns the world, learner, teacher and control loop built from it.
+//
+// JSON (every field optional but the arena; unknown fields are errors):
+// { "name": "...", "arena": "static_obstacle" | "path/to/arena.json", "seed": 1,
+//   "rate_hz": 20, "duration_s": 600, "pacing": "virtual" | "realtime", "overrun": "skip" | "late",
+//   "robot":   { "speed": 0.09, "turn_rate_deg": 15, "turn_speed": 0 },
+//   "sensors": { "noise_std": 0, "dropout": 0, "thresholds": [1.0] },
+//   "teacher": { "kind": "policy", "schedule": [[0, "avoid"], [200, "approach"]], "near": 1.0,
+//                "duty": [period_s, on_s], "error_rate": 0 }
+//           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600, ... },
+//   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } } }
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "rapidadapt/control_loop.hpp"
+
+namespace rapidadapt {
+
+struct TeacherSpec {
+  std::string kind = "policy";  // "policy" | "preference"
+  PolicyTeacher::Schedule policy_schedule{{0, Policy::avoid}, {200, Policy::approach}};
+  PreferenceTeacher::Schedule preference_schedule{{0.0, World::kRight}};
+  double near = 1.0;
+  double episode_timeout = 600.0;
+  double duty_period = 0.0, duty_on = 0.0;
+  double error_rate = 0.0;
+};
+
+struct ScenarioSpec {
+  std::string name;
+  std::string arena;
+  std::uint64_t seed = 1;
+  double rate_hz = 20.0;
+  double duration_s = 600.0;
+  Pacing pacing = Pacing::virtual_time;
+  Overrun overrun = Overrun::skip;
+  WorldConfig world;
+  TeacherSpec teacher;
+  std::string learner = "policy";  // "policy" | "preference"
+  int behaviors = 3;
+  KeepingRule rule = SignificanceConfig{};
+
+  std::int64_t ticks() const;  // duration_s * rate_hz, rounded
+  std::string to_json() const;
+};
+
+// Throws std::invalid_argument naming the source, the field and what was expected.
+ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source);
+// A built-in name (see builtin_scenario_names) or a path to a JSON file.
+ScenarioSpec find_scenario(const std::string& name_or_path);
+const std::vector<std::string>& builtin_scenario_names();
+
+class Scenario {
+ public:
+  explicit Scenario(const ScenarioSpec& spec, LoopConfig loop_overrides = {}, bool override_loop = false);
+  Scenario(const Scenario&) = delete;
+  Scenario& operator=(const Scenario&) = delete;
+
+  const ScenarioSpec& spec() const { return spec_; }
+  World& world() { return *world_; }
+  const World& world() const { return *world_; }
+  Teacher& teacher() { return *teacher_; }
+  ControlLoop& loop() { return *loop_; }
+  const ControlLoop& loop() const { return *loop_; }
+  // The learner, as the variant the loop drives; replace_learner() swaps in a loaded checkpoint.
+  std::variant<PreferenceLearner, PolicyLearner>& learner() { return *learner_; }
+  const std::variant<PreferenceLearner, PolicyLearner>& learner() const { return *learner_; }
+  void replace_learner(std::variant<PreferenceLearner, PolicyLearner> learner);
+
+ private:
+  void build_loop(const LoopConfig& config);
+  ScenarioSpec spec_;
+  std::unique_ptr<World> world_;
+  std::unique_ptr<Teacher> teacher_;
+  std::unique_ptr<std::variant<PreferenceLearner, PolicyLearner>> learner_;
+  std::unique_ptr<ControlLoop> loop_;
+};
+
+}  // namespace rapidadapt

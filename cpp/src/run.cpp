@@ -1,0 +1,265 @@
+#include "rapidadapt/run.hpp"
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "rapidadapt/checkpoint.hpp"
+#include "rapidadapt/measures.hpp"
+
+namespace rapidadapt {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kPolicyWindowS = 2.0;  // trailing window for the policy agreement measure
+
+// Per-tick behavior columns as compact text: one character per tick, '0' + (value + 1).
+std::string encode(const std::vector<int>& v) {
+  std::string s(v.size(), '0');
+  for (std::size_t i = 0; i < v.size(); ++i) s[i] = static_cast<char>('0' + v[i] + 1);
+  return s;
+}
+
+std::vector<int> decode(const std::string& s, int behaviors, const std::string& origin) {
+  std::vector<int> v(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    v[i] = s[i] - '0' - 1;
+    if (v[i] < -1 || v[i] >= behaviors) throw CheckpointError(origin + ": a recorded behavior is out of range");
+  }
+  return v;
+}
+
+const char* behavior_name(int b) {
+  static const char* names[] = {"forward", "left", "right"};
+  return b >= 0 && b < 3 ? names[b] : "other";
+}
+
+// Switch ticks and labels of the scenario's schedule (the first entry is the start, not a switch).
+struct SwitchPoint {
+  long tick;
+  int label;  // behavior (preference) or policy index
+  std::string name;
+};
+
+std::vector<SwitchPoint> switch_points(const ScenarioSpec& spec) {
+  std::vector<SwitchPoint> out;
+  if (spec.teacher.kind == "policy") {
+    for (const auto& [step, policy] : spec.teacher.policy_schedule) {
+      out.push_back({static_cast<long>(step), static_cast<int>(policy), policy_name(policy)});
+    }
+  } else {
+    for (const auto& [t, b] : spec.teacher.preference_schedule) {
+      out.push_back({static_cast<long>(std::llround(t * spec.rate_hz)), b, behavior_name(b)});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
+  const auto n = static_cast<std::size_t>(spec.ticks());
+  for (auto* v : {&actions_, &predicted_, &intended_, &prior_choice_}) v->reserve(n);
+}
+
+void Run::resume(const std::string& checkpoint_path) {
+  const auto [type, payload] = open_document(read_file(checkpoint_path), "'" + checkpoint_path + "'");
+  if (type != "Run") throw CheckpointError("'" + checkpoint_path + "' holds a " + type + ", not a run checkpoint");
+  json j;
+  try {
+    j = json::parse(payload);
+  } catch (const json::exception& e) {
+    throw CheckpointError("'" + checkpoint_path + "': " + e.what());
+  }
+  // How long and how fast a run goes may change on resume; what it simulates may not.
+  ScenarioSpec saved = parse_scenario(j.at("scenario").dump(), "in the checkpoint");
+  saved.duration_s = scenario_.spec().duration_s;
+  saved.pacing = scenario_.spec().pacing;
+  saved.overrun = scenario_.spec().overrun;
+  if (saved.to_json() != scenario_.spec().to_json()) {
+    throw CheckpointError("'" + checkpoint_path + "' was written by another scenario or other settings (" + saved.name + ")");
+  }
+  const std::string origin = "'" + checkpoint_path + "'";
+  const int behaviors = std::max(scenario_.world().behavior_count(), scenario_.spec().behaviors);
+  const std::vector<int> actions = decode(j.at("actions").get<std::string>(), behaviors, origin);
+  std::vector<int> predicted = decode(j.at("predicted").get<std::string>(), behaviors, origin);
+  std::vector<int> intended = decode(j.at("intended").get<std::string>(), behaviors, origin);
+  std::vector<int> prior_choice = decode(j.at("prior_choice").get<std::string>(), behaviors, origin);
+  if (predicted.size() != actions.size() || intended.size() != actions.size() || prior_choice.size() != actions.size()) {
+    throw CheckpointError(origin + ": the recorded columns differ in length");
+  }
+  Learner learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
+  World& world = scenario_.world();
+  Teacher& teacher = scenario_.teacher();
+  const double period = scenario_.loop().period();
+  for (int a : actions) {
+    if (a < 0) throw CheckpointError(origin + ": a recorded action is missing");
+    teacher.command(world.time(), world);  // keeps the teacher's own state in step
+    world.apply(a);
+    world.advance(period);
+    if (teacher.episode_over(world.time(), world)) world.restart();
+  }
+  actions_ = actions;
+  predicted_ = std::move(predicted);
+  intended_ = std::move(intended);
+  prior_choice_ = std::move(prior_choice);
+  taught_ = j.at("taught").get<std::int64_t>();
+  scenario_.replace_learner(std::move(learner));
+}
+
+void Run::drain(std::FILE* csv) {
+  TickLog& log = scenario_.loop().log();
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const Eigen::Index r = log.row(k);
+    actions_.push_back(log.action[r]);
+    predicted_.push_back(log.predicted[r]);
+    intended_.push_back(log.intended[r]);
+    Eigen::Index best;
+    log.prior.row(r).maxCoeff(&best);
+    prior_choice_.push_back(static_cast<int>(best));
+    taught_ += log.teaching[r];
+    if (csv) log.append_csv_row(k, csv_buffer_);
+  }
+  if (csv && !csv_buffer_.empty()) {
+    if (std::fwrite(csv_buffer_.data(), 1, csv_buffer_.size(), csv) != csv_buffer_.size()) {
+      throw FileError(std::string("cannot write the log: ") + std::strerror(errno));
+    }
+    csv_buffer_.clear();
+  }
+  log.clear();
+}
+
+void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
+  std::FILE* csv = nullptr;
+  if (!options.log_path.empty()) {
+    // A resumed run appends to its log; a new or empty file gets the header first.
+    csv = std::fopen(options.log_path.c_str(), ticks_done() > 0 ? "a" : "w");
+    if (!csv) throw FileError("cannot write the log '" + options.log_path + "': " + std::strerror(errno));
+    std::fseek(csv, 0, SEEK_END);
+    if (std::ftell(csv) == 0) std::fputs(scenario_.loop().log().csv_header().c_str(), csv);
+  }
+  ControlLoop& loop = scenario_.loop();
+  const std::int64_t remaining = std::max<std::int64_t>(0, scenario_.spec().ticks() - ticks_done());
+  const std::int64_t every = options.checkpoint_every_s > 0
+                                 ? std::max<std::int64_t>(1, std::llround(options.checkpoint_every_s * scenario_.spec().rate_hz))
+                                 : 0;
+  const std::size_t drain_at = loop.log().capacity() / 2;
+  std::int64_t since_checkpoint = 0;
+  const auto start = std::chrono::steady_clock::now();
+  // Between ticks (never inside one): drain the log, write periodic checkpoints, honour a stop.
+  loop.run(remaining, [&] {
+    if (loop.log().size() >= drain_at) drain(csv);
+    if (every > 0 && ++since_checkpoint >= every && !options.checkpoint_path.empty()) {
+      drain(csv);
+      save_checkpoint(options.checkpoint_path);
+      since_checkpoint = 0;
+    }
+    return !(stop && stop->load());
+  });
+  drain(csv);
+  wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (csv && std::fclose(csv) != 0) throw FileError("cannot close the log '" + options.log_path + "'");
+  if (!options.checkpoint_path.empty()) save_checkpoint(options.checkpoint_path);
+}
+
+void Run::save_checkpoint(const std::string& path) const {
+  const std::string model = std::visit([](const auto& l) { return checkpoint_text(l); }, scenario_.learner());
+  const json payload = {{"scenario", json::parse(scenario_.spec().to_json())},
+                        {"ticks", actions_.size()},
+                        {"taught", taught_},
+                        {"actions", encode(actions_)},
+                        {"predicted", encode(predicted_)},
+                        {"intended", encode(intended_)},
+                        {"prior_choice", encode(prior_choice_)},
+                        {"model", model}};
+  write_file_atomically(path, seal_document("Run", payload.dump()));
+}
+
+long Run::adaptation_ticks_for(std::size_t s, long begin, long end) const {
+  const auto points = switch_points(scenario_.spec());
+  const Eigen::Map<const Eigen::VectorXi> predicted(predicted_.data(), static_cast<Eigen::Index>(predicted_.size()));
+  if (scenario_.spec().teacher.kind == "policy") {
+    const Eigen::Map<const Eigen::VectorXi> intended(intended_.data(), static_cast<Eigen::Index>(intended_.size()));
+    const long window = std::max(1L, std::lround(kPolicyWindowS * scenario_.spec().rate_hz));
+    return policy_adaptation_ticks(predicted, intended, begin, end, window);
+  }
+  const Eigen::Map<const Eigen::VectorXi> choice(prior_choice_.data(), static_cast<Eigen::Index>(prior_choice_.size()));
+  return rapidadapt::adaptation_ticks(choice, begin, end, points[s].label);
+}
+
+RunSummary Run::summary() const {
+  RunSummary r;
+  const Scenario& sc = scenario_;
+  r.scenario = sc.spec().name;
+  r.ticks = ticks_done();
+  r.simulated_s = sc.world().time();
+  r.wall_s = wall_s_;
+  r.taught = taught_;
+  r.collisions = sc.world().collisions();
+  r.stored = std::visit([](const auto& l) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(l)>, PolicyLearner>) return l.stored();
+    else return l.store().total();
+  }, sc.learner());
+  r.pacing = sc.loop().pacing_report();
+  r.realtime = sc.spec().pacing == Pacing::realtime;
+  const auto points = switch_points(sc.spec());
+  const double rate = sc.spec().rate_hz;
+  for (std::size_t s = 1; s < points.size(); ++s) {
+    const long begin = points[s].tick;
+    const long end = std::min<long>(s + 1 < points.size() ? points[s + 1].tick : static_cast<long>(r.ticks), r.ticks);
+    if (begin >= end) continue;  // not reached (the run stopped early)
+    const long ticks = adaptation_ticks_for(s, begin, end);
+    SwitchSummary w;
+    w.time_s = begin / rate;
+    w.to = points[s].name;
+    w.adaptation_s = ticks < 0 ? std::numeric_limits<double>::infinity() : ticks / rate;
+    w.rapidness = rapidness((end - begin) / rate, w.adaptation_s);
+    r.switches.push_back(w);
+  }
+  return r;
+}
+
+std::string RunSummary::to_json() const {
+  json switches_json = json::array();
+  for (const SwitchSummary& s : switches) {
+    switches_json.push_back({{"time_s", s.time_s}, {"to", s.to},
+                             {"adaptation_s", std::isinf(s.adaptation_s) ? json(nullptr) : json(s.adaptation_s)},
+                             {"rapidness", s.rapidness}});
+  }
+  json j = {{"scenario", scenario},   {"ticks", ticks},           {"simulated_s", simulated_s},
+            {"wall_s", wall_s},       {"ticks_per_s", wall_s > 0 ? ticks / wall_s : 0.0},
+            {"taught_ticks", taught}, {"collisions", collisions}, {"stored", stored},
+            {"switches", switches_json}};
+  if (realtime) {
+    j["lateness_us"] = {{"p50", pacing.p50_us}, {"p99", pacing.p99_us}, {"max", pacing.max_us},
+                        {"overruns", pacing.overruns}, {"skipped", pacing.skipped}};
+  }
+  return j.dump(1);
+}
+
+std::string RunSummary::to_text() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(2);
+  s << scenario << ": " << ticks << " ticks, " << simulated_s << " s simulated in " << wall_s * 1e3 << " ms ("
+    << (wall_s > 0 ? ticks / wall_s : 0.0) << " ticks/s); taught " << taught << " ticks; " << collisions
+    << " collisions; " << stored << " data kept\n";
+  for (const SwitchSummary& w : switches) {
+    s << "  switch at " << w.time_s << " s to " << w.to << ": adaptation ";
+    if (std::isinf(w.adaptation_s)) s << "never"; else s << w.adaptation_s << " s";
+    s << ", rapidness " << w.rapidness << "\n";
+  }
+  if (realtime) {
+    s << "  lateness p50 " << pacing.p50_us << " us, p99 " << pacing.p99_us << " us, max " << pacing.max_us
+      << " us; " << pacing.overruns << " overruns\n";
+  }
+  return s.str();
+}
+
+}  // namespace rapidadapt

@@ -1,0 +1,215 @@
+#include "rapidadapt/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "rapidadapt/arena.hpp"
+#include "rule_json.hpp"
+
+namespace rapidadapt {
+namespace {
+
+using nlohmann::json;
+
+// The built-in scenarios of the thesis' experiments. Simulated robots may run faster than the
+// PeopleBot (DESIGN 5); these use 0.3 m/s and 45 deg/s so a trial takes tens of seconds.
+const std::map<std::string, const char*>& builtin_texts() {
+  static const std::map<std::string, const char*> texts = {
+      {"policy_static", R"({"name": "policy_static", "arena": "static_obstacle", "duration_s": 120,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45},
+          "teacher": {"kind": "policy", "schedule": [[0, "avoid"], [1200, "approach"]]},
+          "learner": {"kind": "policy"}})"},
+      {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 180,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45},
+          "teacher": {"kind": "policy", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]]},
+          "learner": {"kind": "policy"}})"},
+      {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45},
+          "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]]},
+          "learner": {"kind": "preference"}})"},
+      {"preference_corridor", R"({"name": "preference_corridor", "arena": "corridor", "duration_s": 225,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45},
+          "teacher": {"kind": "preference", "schedule": [[0, "forward"], [75, "left"], [150, "right"]]},
+          "learner": {"kind": "preference"}})"},
+  };
+  return texts;
+}
+
+Policy policy_of(const json& v) { return policy_from_name(v.get<std::string>()); }
+
+TeacherSpec parse_teacher(const json& j) {
+  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "duty", "error_rate"}, "teacher");
+  TeacherSpec t;
+  t.kind = j.value("kind", t.kind);
+  if (t.kind != "policy" && t.kind != "preference") {
+    throw std::invalid_argument("teacher kind '" + t.kind + "' is unknown: allowed are 'policy', 'preference'");
+  }
+  if (j.contains("schedule")) {
+    PolicyTeacher::Schedule policy;
+    PreferenceTeacher::Schedule preference;
+    for (const json& entry : j.at("schedule")) {
+      if (!entry.is_array() || entry.size() != 2) throw std::invalid_argument("teacher.schedule entries are [when, what] pairs");
+      if (t.kind == "policy") {
+        policy.emplace_back(entry.at(0).get<std::int64_t>(), policy_of(entry.at(1)));
+      } else {
+        preference.emplace_back(entry.at(0).get<double>(), behavior_from_name(entry.at(1).get<std::string>()));
+      }
+    }
+    if (t.kind == "policy") t.policy_schedule = std::move(policy);
+    else t.preference_schedule = std::move(preference);
+  }
+  t.near = j.value("near", t.near);
+  t.episode_timeout = j.value("episode_timeout", t.episode_timeout);
+  if (j.contains("duty")) {
+    const json& d = j.at("duty");
+    if (!d.is_array() || d.size() != 2) throw std::invalid_argument("teacher.duty is [period_s, on_s]");
+    t.duty_period = d.at(0).get<double>();
+    t.duty_on = d.at(1).get<double>();
+  }
+  t.error_rate = j.value("error_rate", t.error_rate);
+  return t;
+}
+
+ScenarioSpec parse_spec(const json& j) {
+  check_keys(j, {"name", "arena", "seed", "rate_hz", "duration_s", "pacing", "overrun", "robot", "sensors", "teacher", "learner"},
+             "scenario");
+  ScenarioSpec s;
+  s.name = j.value("name", std::string("scenario"));
+  if (!j.contains("arena")) throw std::invalid_argument("scenario: the field 'arena' (a built-in name or a path) is required");
+  s.arena = j.at("arena").get<std::string>();
+  s.seed = j.value("seed", s.seed);
+  s.rate_hz = j.value("rate_hz", s.rate_hz);
+  s.duration_s = j.value("duration_s", s.duration_s);
+  s.pacing = parse_pacing(j.value("pacing", to_string(s.pacing)));
+  s.overrun = parse_overrun(j.value("overrun", to_string(s.overrun)));
+  if (!(s.duration_s >= 0.0 && std::isfinite(s.duration_s))) throw std::invalid_argument("scenario: duration_s must be >= 0");
+  if (j.contains("robot")) {
+    const json& r = j.at("robot");
+    check_keys(r, {"speed", "turn_rate_deg", "turn_speed"}, "robot");
+    s.world.speed = r.value("speed", s.world.speed);
+    s.world.turn_rate_deg = r.value("turn_rate_deg", s.world.turn_rate_deg);
+    s.world.turn_speed = r.value("turn_speed", s.world.turn_speed);
+  }
+  if (j.contains("sensors")) {
+    const json& r = j.at("sensors");
+    check_keys(r, {"noise_std", "dropout", "thresholds"}, "sensors");
+    s.world.sensors.noise_std = r.value("noise_std", s.world.sensors.noise_std);
+    s.world.sensors.dropout = r.value("dropout", s.world.sensors.dropout);
+    if (r.contains("thresholds")) s.world.discretizer = Discretizer(r.at("thresholds").get<std::vector<double>>());
+  }
+  s.world.validate();
+  if (j.contains("teacher")) s.teacher = parse_teacher(j.at("teacher"));
+  if (j.contains("learner")) {
+    const json& l = j.at("learner");
+    check_keys(l, {"kind", "behaviors", "rule"}, "learner");
+    s.learner = l.value("kind", s.learner);
+    if (s.learner != "policy" && s.learner != "preference") {
+      throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'preference'");
+    }
+    s.behaviors = l.value("behaviors", s.behaviors);
+    if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
+  }
+  LoopConfig{s.rate_hz, s.pacing, s.overrun, 1}.validate();
+  return s;
+}
+
+}  // namespace
+
+std::int64_t ScenarioSpec::ticks() const { return static_cast<std::int64_t>(std::llround(duration_s * rate_hz)); }
+
+std::string ScenarioSpec::to_json() const {
+  json schedule = json::array();
+  if (teacher.kind == "policy") {
+    for (const auto& [step, p] : teacher.policy_schedule) schedule.push_back({step, policy_name(p)});
+  } else {
+    const char* names[] = {"forward", "left", "right"};
+    for (const auto& [t, b] : teacher.preference_schedule) schedule.push_back({t, b >= 0 && b < 3 ? names[b] : "forward"});
+  }
+  const json j = {
+      {"name", name}, {"arena", arena}, {"seed", seed}, {"rate_hz", rate_hz}, {"duration_s", duration_s},
+      {"pacing", to_string(pacing)}, {"overrun", to_string(overrun)},
+      {"robot", {{"speed", world.speed}, {"turn_rate_deg", world.turn_rate_deg}, {"turn_speed", world.turn_speed}}},
+      {"sensors", {{"noise_std", world.sensors.noise_std}, {"dropout", world.sensors.dropout},
+                   {"thresholds", world.discretizer.thresholds()}}},
+      {"teacher", {{"kind", teacher.kind}, {"schedule", schedule}, {"near", teacher.near},
+                   {"episode_timeout", teacher.episode_timeout}, {"duty", {teacher.duty_period, teacher.duty_on}},
+                   {"error_rate", teacher.error_rate}}},
+      {"learner", {{"kind", learner}, {"behaviors", behaviors}, {"rule", rule_to_json(rule)}}}};
+  return j.dump(1);
+}
+
+ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source) {
+  try {
+    return parse_spec(json::parse(json_text));
+  } catch (const json::exception& e) {
+    throw std::invalid_argument("scenario " + source + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("scenario " + source + ": " + e.what());
+  }
+}
+
+const std::vector<std::string>& builtin_scenario_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& item : builtin_texts()) n.push_back(item.first);
+    return n;
+  }();
+  return names;
+}
+
+ScenarioSpec find_scenario(const std::string& name_or_path) {
+  const auto it = builtin_texts().find(name_or_path);
+  if (it != builtin_texts().end()) return parse_scenario(it->second, "'" + name_or_path + "'");
+  std::ifstream in(name_or_path);
+  if (!in) {
+    std::string names;
+    for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("scenario '" + name_or_path + "' is neither a built-in scenario (" + names +
+                                ") nor a readable file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), "file '" + name_or_path + "'");
+}
+
+Scenario::Scenario(const ScenarioSpec& spec, LoopConfig loop_overrides, bool override_loop) : spec_(spec) {
+  world_ = std::make_unique<World>(find_arena(spec_.arena), spec_.world, spec_.seed);
+  const TeacherSpec& t = spec_.teacher;
+  if (t.kind == "policy") {
+    teacher_ = std::make_unique<PolicyTeacher>(t.policy_schedule, t.near, 20.0, spec_.seed);
+  } else {
+    teacher_ = std::make_unique<PreferenceTeacher>(t.preference_schedule, t.episode_timeout, spec_.seed);
+  }
+  teacher_->set_duty(t.duty_period, t.duty_on);
+  teacher_->set_error_rate(t.error_rate);
+  if (spec_.learner == "policy") {
+    learner_ = std::make_unique<std::variant<PreferenceLearner, PolicyLearner>>(
+        PolicyLearner(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()), spec_.rule));
+  } else {
+    learner_ = std::make_unique<std::variant<PreferenceLearner, PolicyLearner>>(PreferenceLearner(spec_.behaviors, spec_.rule));
+  }
+  build_loop(override_loop ? loop_overrides : LoopConfig{spec_.rate_hz, spec_.pacing, spec_.overrun, 4096});
+}
+
+void Scenario::build_loop(const LoopConfig& config) {
+  LearnerRef ref = std::visit([](auto& l) -> LearnerRef { return &l; }, *learner_);
+  loop_ = std::make_unique<ControlLoop>(*world_, ref, *teacher_, config);
+}
+
+void Scenario::replace_learner(std::variant<PreferenceLearner, PolicyLearner> learner) {
+  if (learner.index() != learner_->index()) {
+    throw std::invalid_argument(std::string("the checkpoint holds a ") +
+                                (learner.index() == 0 ? "PreferenceLearner" : "PolicyLearner") + " but the scenario's learner is a " +
+                                (learner_->index() == 0 ? "PreferenceLearner" : "PolicyLearner"));
+  }
+  const LoopConfig config = loop_->config();
+  *learner_ = std::move(learner);
+  build_loop(config);  // the loop checks the loaded learner against the world again
+}
+
+}  // namespace rapidadapt

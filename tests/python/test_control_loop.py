@@ -1,0 +1,92 @@
+import numpy as np
+import pytest
+
+import rapidadapt as ra
+
+FIELDS = {"time", "pose", "ranges", "states", "command", "intended", "teaching", "prior_kept", "prior_change",
+          "kept", "change", "prior", "belief", "predicted", "action", "collisions"}
+
+
+def policy_loop(rate_hz=20.0, pacing="virtual", seed=3):
+    world = ra.World("static_obstacle", seed=seed)
+    learner = ra.PolicyLearner(3, [2] * 8)
+    teacher = ra.PolicyTeacher()
+    return ra.ControlLoop(world, learner, teacher, rate_hz, pacing=pacing), learner
+
+
+def test_run_returns_one_array_per_field():
+    loop, learner = policy_loop()
+    log = loop.run(10.0)
+    assert set(log) == FIELDS
+    assert log["time"].shape == (200,) and log["ranges"].shape == (200, 8) and log["belief"].shape == (200, 3)
+    np.testing.assert_allclose(np.diff(log["time"]), 0.05, rtol=1e-9)
+    np.testing.assert_allclose(log["belief"].sum(axis=1), 1.0, atol=1e-12)
+    teaching = log["teaching"]
+    assert (log["action"][teaching] == log["command"][teaching]).all()
+    assert learner.prior_store.offers == teaching.sum()
+
+
+def test_virtual_and_realtime_logs_are_identical():
+    a, _ = policy_loop(rate_hz=100.0)
+    b, _ = policy_loop(rate_hz=100.0, pacing="realtime")
+    la, lb = a.run(0.5), b.run(0.5)
+    for key in FIELDS:
+        np.testing.assert_array_equal(la[key], lb[key], err_msg=key)
+    assert b.lateness["ticks"] == 50 and b.lateness["max_us"] < 10_000
+
+
+def test_step_and_a_python_teacher():
+    calls = []
+
+    def user(t, world):
+        calls.append(t)
+        return 1 if world.states()[4] == 0 else 0  # turn left when sensor 5 is near
+
+    world = ra.World("static_obstacle", seed=1)
+    teacher = ra.FunctionTeacher(user)
+    loop = ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 8), teacher, 20.0)
+    row = loop.step()
+    assert row["time"].shape == (1,) and len(calls) == 1
+    log = loop.run(5.0)
+    assert len(calls) == 101 and (log["command"] >= 0).all()
+
+
+def test_duty_cycle_lets_the_robot_drive_itself():
+    loop, _ = policy_loop()
+    loop.teacher.set_duty(10.0, 5.0)
+    log = loop.run(40.0)
+    own = ~log["teaching"]
+    assert 0.4 < own.mean() < 0.6
+    np.testing.assert_array_equal(log["action"][own], log["belief"][own].argmax(axis=1))
+
+
+def test_builtin_scenarios_run():
+    assert set(ra.scenario_names()) >= {"policy_static", "policy_dynamic", "preference_tjunction", "preference_corridor"}
+    for name in ra.scenario_names():
+        loop = ra.scenario(name, duration_s=5)
+        log = loop.run(5.0)
+        assert log["time"].size == round(5 * loop.rate_hz)
+
+
+def test_loop_keeps_its_parts_alive():
+    loop = ra.scenario("policy_static")
+    import gc
+    gc.collect()
+    assert loop.run(1.0)["time"].size == 20 and loop.world.time > 0.9
+
+
+def test_bad_loop_input():
+    world = ra.World("static_obstacle")
+    with pytest.raises(ValueError, match=r"\[1, 1000\]"):
+        ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 8), ra.PolicyTeacher(), 5000.0)
+    with pytest.raises(ValueError, match="4 sensors"):
+        ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 4), ra.PolicyTeacher(), 20.0)
+    with pytest.raises(ValueError, match="'virtual', 'realtime'"):
+        ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 8), ra.PolicyTeacher(), 20.0, pacing="fast")
+    with pytest.raises(TypeError, match="PolicyLearner or a PreferenceLearner"):
+        ra.ControlLoop(world, "learner", ra.PolicyTeacher(), 20.0)
+    with pytest.raises(ValueError, match="neither a built-in scenario"):
+        ra.scenario("no_such_scenario")
+    loop, _ = policy_loop()
+    with pytest.raises(ValueError, match=">= 0"):
+        loop.run(-1.0)

@@ -1,0 +1,139 @@
+"""rapidadapt-run as a user runs it: scenario files, CSV logs, checkpoints, resume, signals, errors."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+import rapidadapt as ra
+
+
+def run(exe, *args, check=True, **kw):
+    proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True, timeout=120, **kw)
+    if check:
+        assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return rows
+
+
+def test_scenario_file_runs_and_its_csv_matches_the_python_log(exe_scenario, run_exe, tmp_path):
+    proc = run(run_exe, exe_scenario, "--log", tmp_path / "log.csv", "--json")
+    summary = json.loads(proc.stdout)
+    assert summary["ticks"] == 400 and summary["scenario"] == "from_file"
+    rows = read_csv(tmp_path / "log.csv")
+    assert len(rows) == 400
+    log = ra.scenario(str(exe_scenario)).run(20.0)
+    np.testing.assert_array_equal([float(r["time"]) for r in rows], log["time"])
+    np.testing.assert_array_equal([float(r["range4"]) for r in rows], log["ranges"][:, 4])
+    np.testing.assert_array_equal([int(r["action"]) for r in rows], log["action"])
+    np.testing.assert_array_equal([float(r["belief1"]) for r in rows], log["belief"][:, 1])
+
+
+@pytest.fixture
+def exe_scenario(tmp_path):
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps({
+        "name": "from_file", "arena": "static_obstacle", "seed": 5, "duration_s": 20,
+        "robot": {"speed": 0.3, "turn_rate_deg": 45},
+        "teacher": {"kind": "policy", "schedule": [[0, "avoid"], [200, "approach"]], "duty": [8, 6]},
+        "learner": {"kind": "policy", "rule": {"kind": "significance", "theta": 1e-6}},
+    }))
+    return path
+
+
+def test_resume_in_a_new_process_equals_a_run_that_never_stopped(run_exe, tmp_path):
+    run(run_exe, "policy_static", "--duration", 60, "--log", tmp_path / "straight.csv", "--checkpoint", tmp_path / "straight.ckpt")
+    run(run_exe, "policy_static", "--duration", 30, "--checkpoint", tmp_path / "half.ckpt")
+    run(run_exe, "policy_static", "--duration", 60, "--resume", tmp_path / "half.ckpt", "--log", tmp_path / "rest.csv",
+        "--checkpoint", tmp_path / "resumed.ckpt")
+    straight, rest = read_csv(tmp_path / "straight.csv"), read_csv(tmp_path / "rest.csv")
+    assert len(straight) == 1200 and len(rest) == 600
+    for key in ["time", "x", "prior_kept", "kept4", "change4", "belief0", "action"]:
+        assert [r[key] for r in straight[600:]] == [r[key] for r in rest], key
+    assert (tmp_path / "straight.ckpt").read_bytes() == (tmp_path / "resumed.ckpt").read_bytes()
+
+
+def test_sigint_finishes_the_tick_flushes_the_log_and_saves(run_exe, tmp_path):
+    ckpt, log = tmp_path / "run.ckpt", tmp_path / "run.csv"
+    proc = subprocess.Popen([run_exe, "policy_static", "--pacing", "realtime", "--rate", "50", "--duration", "60",
+                             "--log", log, "--checkpoint", ckpt], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    rows = read_csv(log)
+    assert 10 < len(rows) < 3000
+    resumed = ra.Run("policy_static", rate_hz=50)
+    resumed.resume(str(ckpt))
+    assert resumed.ticks_done == len(rows)
+    assert "policy_static" in out
+
+
+def test_sigkill_during_checkpoint_writes_leaves_a_loadable_checkpoint(run_exe, tmp_path):
+    ckpt = tmp_path / "run.ckpt"
+    for delay in (0.35, 0.6, 0.85):
+        proc = subprocess.Popen([run_exe, "policy_static", "--pacing", "realtime", "--rate", "200", "--duration", "60",
+                                 "--checkpoint", ckpt, "--checkpoint-every", "0.005"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        resumed = ra.Run("policy_static", rate_hz=200)
+        resumed.resume(str(ckpt))  # never a half-written file
+        assert resumed.ticks_done > 0
+    leftovers = [p for p in os.listdir(tmp_path) if ".tmp-" in p]
+    assert len(leftovers) <= 3  # a killed writer may leave its temporary file, never a broken checkpoint
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--bogus"], "unknown option '--bogus'"),
+    ([], "no scenario given"),
+    (["policy_static", "--rate"], "--rate expects a value"),
+    (["policy_static", "--rate", "fast"], "--rate expects a number; got 'fast'"),
+    (["policy_static", "--rate", "5000"], "[1, 1000]"),
+    (["policy_static", "--pacing", "warp"], "'virtual', 'realtime'"),
+    (["policy_static", "--duration", "-3"], "--duration must be >= 0"),
+    (["no_such_scenario"], "neither a built-in scenario"),
+    (["policy_static", "--checkpoint-every", "1"], "needs --checkpoint"),
+])
+def test_bad_options_exit_2_with_a_message(run_exe, args, message):
+    proc = run(run_exe, *args, check=False)
+    assert proc.returncode == 2
+    assert message in proc.stderr
+
+
+def test_bad_files_exit_2_with_a_message(run_exe, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"arena": "static_obstacle", "teacher": {"kind": "policy", "scheduel": []}}')
+    proc = run(run_exe, bad, check=False)
+    assert proc.returncode == 2 and "unknown field 'scheduel'" in proc.stderr
+    bad.write_text("{not json")
+    proc = run(run_exe, bad, check=False)
+    assert proc.returncode == 2 and "scenario file" in proc.stderr
+    corrupt = tmp_path / "corrupt.ckpt"
+    run(run_exe, "policy_static", "--duration", 2, "--checkpoint", corrupt)
+    data = bytearray(corrupt.read_bytes())
+    data[-20] ^= 0x01
+    corrupt.write_bytes(bytes(data))
+    proc = run(run_exe, "policy_static", "--resume", corrupt, check=False)
+    assert proc.returncode == 2 and "corrupted" in proc.stderr
+    other = tmp_path / "other.ckpt"
+    run(run_exe, "policy_dynamic", "--duration", 2, "--checkpoint", other)
+    proc = run(run_exe, "policy_static", "--resume", other, check=False)
+    assert proc.returncode == 2 and "another scenario" in proc.stderr
+
+
+def test_help_documents_every_option(run_exe):
+    out = run(run_exe, "--help").stdout
+    for option in ["--scenario", "--duration", "--rate", "--pacing", "--overrun", "--seed", "--log", "--checkpoint",
+                   "--checkpoint-every", "--resume", "--json", "--print-scenario", "--list", "--version"]:
+        assert option in out
