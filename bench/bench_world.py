@@ -21,7 +21,10 @@ import math
 import statistics
 import sys
 import time
+from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from protocol import row, write_rows  # noqa: E402
 import rapidadapt as ra
 
 DT = 0.05
@@ -140,7 +143,7 @@ def main(argv=None) -> int:
     parser.add_argument("--ticks", type=int, default=20000, help="ticks per side per block (C++ and Python)")
     parser.add_argument("--substep", type=float, default=CONFIG.substep,
                         help="physics sub-step in seconds (default 1/60: 3 sub-steps per 20 Hz tick)")
-    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--json", type=Path, required=True, help="where to write the protocol rows")
     args = parser.parse_args(argv)
     CONFIG.substep = args.substep
     steps = max(1, math.ceil(DT / args.substep - 1e-9))
@@ -174,25 +177,29 @@ def main(argv=None) -> int:
         result["pybox2d_over_ours"] = {"cpp": summary(ratio_cpp), "python": summary(ratio_py)}
         result["max_range_difference_m"] = check_same_run(Box2D)
         result["pybox2d_version"] = getattr(Box2D, "__version__", "?")
-    if args.json:
-        print(json.dumps(result, indent=2))
-        return 0
-
-    def line(name, s):
-        return f"  {name:<8} {s['median']:9.2f} us/tick   [{s['min']:.2f} .. {s['max']:.2f}]"
-
-    print(f"world tick ({result['tick']}), {blocks} blocks, median [min .. max]")
-    print(line("cpp", result["us_per_tick"]["cpp"]))
-    print(line("python", result["us_per_tick"]["python"]))
-    if Box2D is None:
-        print("  pybox2d  not installed (pip install box2d)")
-        return 0
-    print(line("pybox2d", result["us_per_tick"]["pybox2d"]))
-    r = result["pybox2d_over_ours"]
-    print(f"  pybox2d / ours (C++):    {r['cpp']['median']:7.1f}x  [{r['cpp']['min']:.1f} .. {r['cpp']['max']:.1f}]")
-    print(f"  pybox2d / ours (Python): {r['python']['median']:7.1f}x  [{r['python']['min']:.1f} .. {r['python']['max']:.1f}]")
-    print(f"  same run: largest range difference {result['max_range_difference_m']:.2e} m")
+    write_rows(protocol_rows(result, cpp, py, box), args.json)
     return 0
+
+
+def protocol_rows(result, cpp, py, box) -> list[dict]:
+    """The bench/README.md protocol: one table, ours (C++, Python) against pybox2d, plus the check
+    that both engines ran the same world."""
+    name = f"world tick ({result['tick']})"
+    ours = row(name, "rapidadapt (C++ loop)", "us", cpp, ratio_to_ours=1.0, target="<= 5 us",
+               meets_target=result["us_per_tick"]["cpp"]["median"] <= 5.0)
+    rows = [ours, row(name, "rapidadapt (Python calls)", "us", py,
+                      ratio_to_ours=result["us_per_tick"]["python"]["median"] / result["us_per_tick"]["cpp"]["median"])]
+    if box:
+        ratio = result["pybox2d_over_ours"]["cpp"]["median"]
+        rows.append(row(name, f"pybox2d {result['pybox2d_version']} (Python)", "us", box, ratio_to_ours=ratio,
+                        target=">= 2x ours", meets_target=ratio >= 2.0,
+                        note="ratio measured pair by pair within each block"))
+        rows.append(row("world tick: same run on both engines", "largest range difference", "m",
+                        [result["max_range_difference_m"]], target="< 1 mm",
+                        meets_target=result["max_range_difference_m"] < 1e-3))
+    else:
+        rows.append(row(name, "pybox2d", "us", [float("nan")], note="pybox2d not installed (pip install box2d)"))
+    return rows
 
 
 if __name__ == "__main__":

@@ -32,8 +32,11 @@ def test_every_public_name_has_a_stub():
 def test_every_public_method_has_a_stub():
     stub = Path(rapidadapt.__file__).parent / "_core.pyi"
     tree = ast.parse(stub.read_text())
-    classes = {n.name: {m.name for m in n.body if isinstance(m, ast.FunctionDef)} for n in tree.body
-               if isinstance(n, ast.ClassDef)}
+    def members(cls: ast.ClassDef) -> set[str]:
+        names = {m.name for m in cls.body if isinstance(m, ast.FunctionDef)}
+        return names | {m.target.id for m in cls.body if isinstance(m, ast.AnnAssign) and isinstance(m.target, ast.Name)}
+
+    classes = {n.name: members(n) for n in tree.body if isinstance(n, ast.ClassDef)}
     for name, methods in classes.items():
         cls = getattr(_core, name)
         public = {m for m in vars(cls) if not m.startswith("_")}
