@@ -1,0 +1,184 @@
+#pragma once
+// A discrete Bayesian network on a polytree, solved with Pearl's lambda/pi message passing
+// (thesis Eq. 3.1-3.3; Pearl 1988, ch. 4.3). DESIGN 4.8.
+//
+// Contract
+// - Variables have a name (unique, non-empty) and a cardinality >= 1; states are 0..card-1.
+// - Edges are directed parent -> child. A node may have any number of parents; the graph must be a
+//   polytree (a forest when directions are ignored): a directed cycle or an undirected loop is an
+//   error at compile().
+// - The CPT of a variable with parents U1..Uk (in edge-insertion order) and cardinality c has the
+//   shape (card U1, ..., card Uk, c): the last axis is the child and every row is a distribution
+//   (Eq. 3.1). As a matrix it has prod(card Ui) rows, the first parent varying slowest (numpy's C
+//   order), and c columns. A root's CPT is its prior, one row.
+// - Evidence: hard (one state) or soft/virtual (a non-negative likelihood vector, not all zero).
+//   Changing evidence never rebuilds the structure; only the messages are recomputed.
+// - belief(v) = P(v | evidence), normalised. Evidence of probability zero is an error at query time.
+// - Every error is std::invalid_argument whose message says what was wrong and what is allowed.
+// - After compile() (implicit on the first query) a query allocates nothing: every message buffer
+//   is preallocated.
+// - Beliefs of a component's root (its first variable) need only the upward pass; any other belief
+//   triggers the downward pass as well. A naive-Bayes network (one root, every other variable a
+//   leaf child of it) has a fast path for the root's belief; set_fast_path(false) turns it off so
+//   that tests can compare it with the general engine.
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace rapidadapt {
+
+// Row-major so that one CPT row (one parent configuration) is contiguous.
+using CptMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// A prepared query: which variable to read and which variables each evidence row observes.
+struct BeliefQuery {
+  int target = -1;
+  std::vector<int> observed;
+};
+
+class BeliefNetwork {
+ public:
+  // --- structure -----------------------------------------------------------------------------
+  int add_variable(const std::string& name, int card);  // returns the variable's index
+  void add_edge(const std::string& parent, const std::string& child);
+  // table: prod(parent cards) rows x card columns.
+  void set_cpt(const std::string& name, const CptMatrix& table);
+  // The N-d form: shape must be (parent cards..., card); values in C order.
+  void set_cpt(const std::string& name, const std::vector<int>& shape, const double* values);
+
+  int size() const { return static_cast<int>(nodes_.size()); }
+  int index(const std::string& name) const;  // throws on an unknown name
+  bool has_variable(const std::string& name) const { return by_name_.count(name) != 0; }
+  const std::string& name(int var) const { return node(var).name; }
+  int cardinality(int var) const { return node(var).card; }
+  const std::vector<int>& parents(int var) const { return node(var).parents; }
+  const std::vector<int>& children(int var) const { return node(var).children; }
+  bool has_cpt(int var) const { return node(var).cpt.size() > 0; }
+  const CptMatrix& cpt(int var) const;        // throws when not set
+  std::vector<int> cpt_shape(int var) const;  // (parent cards..., card)
+
+  // Validates the structure and every CPT and preallocates the message buffers. Called by the
+  // first query; call it yourself to get the errors early.
+  void compile();
+  bool is_naive_bayes();  // compiles if needed
+  void set_fast_path(bool on) { fast_path_ = on; dirty_ = true; }
+  bool fast_path() const { return fast_path_; }
+
+  // --- evidence ------------------------------------------------------------------------------
+  void set_evidence(int var, int state);
+  void set_evidence(const std::string& name, int state) { set_evidence(index(name), state); }
+  void set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood);
+  void set_likelihood(const std::string& name, const Eigen::Ref<const Eigen::VectorXd>& likelihood) {
+    set_likelihood(index(name), likelihood);
+  }
+  void clear_evidence();
+  void clear_evidence(int var);
+  void clear_evidence(const std::string& name) { clear_evidence(index(name)); }
+  // -1: none, else the observed state (hard evidence only).
+  int evidence_state(int var) const;
+  bool has_likelihood(int var) const;  // soft evidence set on var
+  Eigen::VectorXd likelihood(int var) const;  // the evidence vector (ones when none)
+
+  // --- queries -------------------------------------------------------------------------------
+  // A view into the network's buffer, valid until the evidence or the network changes.
+  Eigen::Map<const Eigen::VectorXd> belief(int var);
+  Eigen::Map<const Eigen::VectorXd> belief(const std::string& name) { return belief(index(name)); }
+
+  BeliefQuery make_query(int target, const std::vector<int>& observed) const;
+  BeliefQuery make_query(const std::string& target, const std::vector<std::string>& observed) const;
+  // For each of `rows` evidence rows (states[r * observed.size() + j] is the state of observed[j];
+  // -1 leaves it unobserved in that row) writes Bel(target) to out[r * card .. r * card + card).
+  // Evidence already set on other variables applies to every row; the network's own evidence is
+  // unchanged afterwards (also when a row throws).
+  void belief_batch(const BeliefQuery& query, const std::int64_t* states, Eigen::Index rows,
+                    double* out);
+
+  // --- import/export ---------------------------------------------------------------------------
+  // {"format": "rapidadapt-belief-network", "version": 1, "variables": [{"name", "card",
+  //  "parents": [names], "cpt": [[row], ...]}, ...]}; cpt rows as in the matrix form above.
+  std::string to_json() const;
+  static BeliefNetwork from_json(const std::string& text);  // errors name the offending field
+  void save(const std::string& path) const;
+  static BeliefNetwork load(const std::string& path);
+
+  // B -> S1..Sn. prior: m entries; cpts[i]: m x card_i. names: n+1 names (B first), or empty for
+  // "B", "S1", ..., "Sn".
+  static BeliefNetwork naive_bayes(const Eigen::VectorXd& prior, const std::vector<CptMatrix>& cpts,
+                                   const std::vector<std::string>& names = {});
+
+ private:
+  struct Node {
+    std::string name;
+    int card = 0;
+    std::vector<int> parents;   // edge-insertion order: the CPT's leading axes
+    std::vector<int> children;
+    std::vector<int> parent_edges;  // edge ids, same order as parents
+    std::vector<int> child_edges;
+    CptMatrix cpt;
+  };
+  struct Edge {
+    int parent = -1, child = -1;
+    Eigen::Index pi_msg = 0, lambda_msg = 0;  // offsets into buf_ (card of parent each)
+  };
+  // Per-node offsets into buf_ / ints_, fixed at compile().
+  struct Slots {
+    Eigen::Index evidence = 0, lambda = 0, pi = 0, bel = 0, row_weight = 0, cpt_t = 0;
+    Eigen::Index row_states = 0;  // into ints_: rows x parents
+    int rows = 1;
+    int tree_parent = -1;         // neighbour towards the component root, -1 for the root
+    int up_parent = -1;           // tree_parent's position in parents, or -1
+    int up_child = -1;            // tree_parent's position in children, or -1
+    int root = -1;                // the component root
+  };
+  enum EvidenceKind : std::uint8_t { kNone = 0, kHard = 1, kSoft = 2 };
+
+  const Node& node(int var) const;
+  void invalidate_structure() { compiled_ = false; dirty_ = true; }
+  void ensure_compiled() { if (!compiled_) compile(); }
+  void check_cpt(int var) const;
+  void build_schedule();
+  void allocate();
+  void write_evidence(int var);
+  void check_zero(int x, double total) const;
+
+  // Message passing (belief_network_messages.cpp).
+  void propagate(bool everything);
+  void upward_pass();
+  void downward_pass();
+  void compute_lambda(int x);
+  void compute_pi(int x);
+  void compute_row_weights(int x);
+  void compute_bel(int x);
+  void send_pi(int x, int child_slot);
+  void send_lambda(int x, int parent_slot);
+  void naive_bayes_root();
+
+  std::vector<Node> nodes_;
+  std::vector<Edge> edges_;
+  std::unordered_map<std::string, int> by_name_;
+
+  // Compiled state.
+  bool compiled_ = false;
+  bool dirty_ = true;        // evidence or values changed since the last propagation
+  bool root_ready_ = false;  // beliefs of the component roots are current
+  bool up_ready_ = false;    // every upward message is current
+  bool all_ready_ = false;   // the downward pass is done too
+  bool fast_path_ = true;
+  bool naive_bayes_ = false;
+  std::vector<Slots> slots_;
+  std::vector<int> order_;   // BFS order over all components (roots first in each)
+  std::vector<int> roots_;
+  std::vector<double> buf_;
+  std::vector<int> ints_;
+  // Evidence, kept across recompiles: kind, hard state, soft vector (sized at add_variable).
+  std::vector<EvidenceKind> kind_;
+  std::vector<int> state_;
+  std::vector<Eigen::VectorXd> soft_;
+  std::vector<double> scratch_;  // batch: the base product of the fast path
+  std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
+};
+
+}  // namespace rapidadapt

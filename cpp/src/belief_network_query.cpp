@@ -1,0 +1,132 @@
+// Queries: one belief, and a batch of evidence rows for one pattern of observed variables.
+#include <stdexcept>
+#include <string>
+
+#include "rapidadapt/belief_network.hpp"
+
+namespace rapidadapt {
+
+Eigen::Map<const Eigen::VectorXd> BeliefNetwork::belief(int var) {
+  const Node& n = node(var);
+  ensure_compiled();
+  propagate(slots_[var].tree_parent >= 0);  // a component root needs the upward pass only
+  return Eigen::Map<const Eigen::VectorXd>(buf_.data() + slots_[var].bel, n.card);
+}
+
+BeliefQuery BeliefNetwork::make_query(int target, const std::vector<int>& observed) const {
+  node(target);
+  std::vector<char> seen(size(), 0);
+  for (int v : observed) {
+    node(v);
+    if (seen[v]) throw std::invalid_argument("variable '" + nodes_[v].name + "' is listed twice in the observed variables; list each once");
+    seen[v] = 1;
+  }
+  return BeliefQuery{target, observed};
+}
+
+BeliefQuery BeliefNetwork::make_query(const std::string& target,
+                                      const std::vector<std::string>& observed) const {
+  std::vector<int> ids;
+  ids.reserve(observed.size());
+  for (const std::string& name : observed) ids.push_back(index(name));
+  return make_query(index(target), ids);
+}
+
+namespace {
+
+[[noreturn]] void bad_state(Eigen::Index row, std::int64_t state, const std::string& name, int card) {
+  throw std::invalid_argument("evidence row " + std::to_string(row) + ": state " +
+                              std::to_string(state) + " of '" + name + "' is out of range; allowed 0.." +
+                              std::to_string(card - 1) + ", or -1 for unobserved");
+}
+
+}  // namespace
+
+void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* states,
+                                 Eigen::Index rows, double* out) {
+  // The network may have changed since the query was made (no allocation: indices only).
+  node(query.target);
+  for (int v : query.observed) node(v);
+  ensure_compiled();
+  const int k = static_cast<int>(query.observed.size());
+  const int card = nodes_[query.target].card;
+  bool fast = fast_path_ && naive_bayes_ && query.target == 0;
+  for (int v : query.observed) fast = fast && v != 0;
+
+  // Park the observed variables' own evidence; restored below whatever happens.
+  for (int j = 0; j < k; ++j) {
+    const int v = query.observed[j];
+    saved_[2 * j] = kind_[v];
+    saved_[2 * j + 1] = state_[v];
+  }
+  auto restore = [&] {
+    for (int j = 0; j < k; ++j) {
+      const int v = query.observed[j];
+      kind_[v] = static_cast<EvidenceKind>(saved_[2 * j]);
+      state_[v] = saved_[2 * j + 1];
+      write_evidence(v);
+    }
+    dirty_ = true;
+  };
+  try {
+    if (fast) {
+      // Bel(B) over the unobserved part once, then one CPT column per observed sensor and row.
+      for (int v : query.observed) kind_[v] = kNone;
+      dirty_ = true;
+      naive_bayes_root();
+      const double* base = buf_.data() + slots_[0].bel;
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        const std::int64_t* row = states + r * k;
+        double* acc = out + r * card;
+        for (int b = 0; b < card; ++b) acc[b] = base[b];
+        for (int j = 0; j < k; ++j) {
+          const int v = query.observed[j];
+          const std::int64_t s = row[j];
+          if (s < 0) {
+            if (s != -1) bad_state(r, s, nodes_[v].name, nodes_[v].card);
+            continue;
+          }
+          if (s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
+          const double* col = buf_.data() + slots_[v].cpt_t + s * card;
+          for (int b = 0; b < card; ++b) acc[b] *= col[b];
+        }
+        double sum = 0.0;
+        for (int b = 0; b < card; ++b) sum += acc[b];
+        if (!(sum > 0.0)) {
+          throw std::invalid_argument("evidence row " + std::to_string(r) +
+                                      " has probability zero (impossible under the CPTs); "
+                                      "evidence must have positive probability");
+        }
+        const double inv = 1.0 / sum;
+        for (int b = 0; b < card; ++b) acc[b] *= inv;
+      }
+    } else {
+      const bool everything = slots_[query.target].tree_parent >= 0;
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        const std::int64_t* row = states + r * k;
+        for (int j = 0; j < k; ++j) {
+          const int v = query.observed[j];
+          const std::int64_t s = row[j];
+          if (s < -1 || s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
+          kind_[v] = s < 0 ? kNone : kHard;
+          state_[v] = static_cast<int>(s);
+          write_evidence(v);
+        }
+        dirty_ = true;
+        try {
+          propagate(everything);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument("evidence row " + std::to_string(r) + ": " + e.what());
+        }
+        const double* bel = buf_.data() + slots_[query.target].bel;
+        for (int i = 0; i < card; ++i) out[r * card + i] = bel[i];
+      }
+    }
+  } catch (...) {
+    restore();
+    throw;
+  }
+  restore();
+}
+
+}  // namespace rapidadapt

@@ -1,0 +1,390 @@
+// BeliefNetwork: Pearl's message passing against brute-force enumeration, a textbook network,
+// the naive-Bayes fast path, JSON round trips and every validation error.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rapidadapt/belief_network.hpp"
+
+using rapidadapt::BeliefNetwork;
+using rapidadapt::BeliefQuery;
+using rapidadapt::CptMatrix;
+
+namespace {
+
+// The message of the std::invalid_argument f throws, or "" when it throws nothing.
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// A random polytree (or forest) with its tables and evidence kept alongside for enumeration.
+struct Case {
+  BeliefNetwork net;
+  std::vector<int> card;
+  std::vector<std::vector<int>> parents;  // in edge-insertion order
+  std::vector<CptMatrix> cpt;
+  std::vector<Eigen::VectorXd> evidence;  // lambda_e per variable (ones when none)
+};
+
+CptMatrix random_cpt(std::mt19937_64& rng, int rows, int card) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  CptMatrix t(rows, card);
+  for (int r = 0; r < rows; ++r) {
+    for (int y = 0; y < card; ++y) t(r, y) = u(rng) < 0.1 ? 0.0 : u(rng) * u(rng) + 1e-3;
+    if (t.row(r).sum() == 0.0) t(r, 0) = 1.0;
+    t.row(r) /= t.row(r).sum();
+  }
+  return t;
+}
+
+Case random_case(std::mt19937_64& rng, int n) {
+  Case c;
+  std::uniform_int_distribution<int> card_dist(2, 4);
+  c.card.resize(n);
+  double joint = 1.0;
+  for (int v = 0; v < n; ++v) joint *= (c.card[v] = card_dist(rng));
+  // Enumeration must stay affordable: shrink cardinalities until the joint has <= 2^20 states.
+  while (joint > double(1 << 20)) {
+    const int v = std::uniform_int_distribution<int>(0, n - 1)(rng);
+    if (c.card[v] > 2) { joint = joint / c.card[v] * (c.card[v] - 1); --c.card[v]; }
+  }
+  c.parents.resize(n);
+  std::vector<std::pair<int, int>> edges;  // parent, child
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 1; i < n; ++i) {
+    if (u(rng) < 0.08) continue;  // sometimes a forest
+    const int j = std::uniform_int_distribution<int>(0, i - 1)(rng);
+    // Lean towards i -> j so that many nodes get several parents (at most 3).
+    bool i_parent = u(rng) < 0.65;
+    int in_j = 0;
+    for (auto& e : edges) in_j += e.second == j;
+    if (in_j >= 3) i_parent = false;
+    edges.push_back(i_parent ? std::make_pair(i, j) : std::make_pair(j, i));
+  }
+  std::shuffle(edges.begin(), edges.end(), rng);
+  std::vector<int> insertion(n);
+  for (int v = 0; v < n; ++v) insertion[v] = v;
+  std::shuffle(insertion.begin(), insertion.end(), rng);
+  for (int v : insertion) c.net.add_variable("v" + std::to_string(v), c.card[v]);
+  for (auto& e : edges) {
+    c.net.add_edge("v" + std::to_string(e.first), "v" + std::to_string(e.second));
+    c.parents[e.second].push_back(e.first);
+  }
+  c.cpt.resize(n);
+  for (int v = 0; v < n; ++v) {
+    int rows = 1;
+    for (int p : c.parents[v]) rows *= c.card[p];
+    c.cpt[v] = random_cpt(rng, rows, c.card[v]);
+    c.net.set_cpt("v" + std::to_string(v), c.cpt[v]);
+  }
+  c.evidence.resize(n);
+  return c;
+}
+
+void random_evidence(std::mt19937_64& rng, Case& c) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  c.net.clear_evidence();
+  for (size_t v = 0; v < c.card.size(); ++v) {
+    const std::string name = "v" + std::to_string(v);
+    const double pick = u(rng);
+    c.evidence[v] = Eigen::VectorXd::Ones(c.card[v]);
+    if (pick < 0.3) {
+      const int s = std::uniform_int_distribution<int>(0, c.card[v] - 1)(rng);
+      c.evidence[v] = Eigen::VectorXd::Unit(c.card[v], s);
+      c.net.set_evidence(name, s);
+    } else if (pick < 0.5) {
+      for (int i = 0; i < c.card[v]; ++i) c.evidence[v][i] = u(rng) < 0.2 ? 0.0 : 3.0 * u(rng);
+      if (c.evidence[v].sum() == 0.0) c.evidence[v][0] = 0.5;
+      c.net.set_likelihood(name, c.evidence[v]);
+    }
+  }
+}
+
+// Marginals by summing the full joint; total is P(evidence).
+std::vector<Eigen::VectorXd> enumerate(const Case& c, double& total) {
+  const int n = static_cast<int>(c.card.size());
+  std::vector<Eigen::VectorXd> marg(n);
+  for (int v = 0; v < n; ++v) marg[v] = Eigen::VectorXd::Zero(c.card[v]);
+  std::vector<int> x(n, 0);
+  total = 0.0;
+  while (true) {
+    double p = 1.0;
+    for (int v = 0; v < n && p != 0.0; ++v) {
+      int row = 0;
+      for (int q : c.parents[v]) row = row * c.card[q] + x[q];
+      p *= c.cpt[v](row, x[v]) * c.evidence[v][x[v]];
+    }
+    if (p != 0.0) {
+      total += p;
+      for (int v = 0; v < n; ++v) marg[v][x[v]] += p;
+    }
+    int v = 0;
+    while (v < n && ++x[v] == c.card[v]) x[v++] = 0;
+    if (v == n) break;
+  }
+  if (total > 0.0) for (auto& m : marg) m /= total;
+  return marg;
+}
+
+}  // namespace
+
+TEST_CASE("random polytrees: every marginal equals brute-force enumeration to 1e-10") {
+  std::mt19937_64 rng(20261214);
+  int checked = 0, impossible = 0, multi_parent = 0;
+  for (int trial = 0; trial < 160; ++trial) {
+    const int n = 1 + trial % 20;
+    Case c = random_case(rng, n);
+    for (auto& p : c.parents) multi_parent += p.size() >= 2;
+    for (int round = 0; round < 3; ++round) {  // new evidence, same compiled structure
+      random_evidence(rng, c);
+      double total = 0.0;
+      const auto expected = enumerate(c, total);
+      if (total == 0.0) {
+        ++impossible;
+        CHECK(has(error_of([&] { c.net.belief("v0"); }), "probability zero"));
+        continue;
+      }
+      for (int v = 0; v < n; ++v) {
+        const Eigen::VectorXd got = c.net.belief("v" + std::to_string(v));
+        REQUIRE(got.size() == expected[v].size());
+        CHECK((got - expected[v]).cwiseAbs().maxCoeff() <= 1e-10);
+        CHECK(std::abs(got.sum() - 1.0) <= 1e-12);
+        ++checked;
+      }
+    }
+  }
+  CHECK(checked > 3000);
+  CHECK(multi_parent > 100);
+  MESSAGE("marginals checked: " << checked << ", impossible evidence sets: " << impossible
+                                << ", nodes with >= 2 parents: " << multi_parent);
+}
+
+TEST_CASE("querying in any order (root first, leaf first) gives the same beliefs") {
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 30; ++trial) {
+    Case c = random_case(rng, 12);
+    random_evidence(rng, c);
+    double total = 0.0;
+    const auto expected = enumerate(c, total);
+    if (total == 0.0) continue;
+    for (int v = 11; v >= 0; --v) {
+      const Eigen::VectorXd got = c.net.belief("v" + std::to_string(v));
+      CHECK((got - expected[v]).cwiseAbs().maxCoeff() <= 1e-10);
+    }
+  }
+}
+
+// Russell & Norvig, "Artificial Intelligence: A Modern Approach", 3rd ed., sec. 14.2 (Fig. 14.2)
+// and 14.4.1: the burglary network is a polytree; P(Burglary | JohnCalls, MaryCalls) = <0.284, 0.716>.
+TEST_CASE("textbook: the burglary/alarm network reproduces Russell & Norvig's posterior") {
+  BeliefNetwork net;
+  for (const char* v : {"Burglary", "Earthquake", "Alarm", "JohnCalls", "MaryCalls"}) net.add_variable(v, 2);
+  net.add_edge("Burglary", "Alarm");
+  net.add_edge("Earthquake", "Alarm");
+  net.add_edge("Alarm", "JohnCalls");
+  net.add_edge("Alarm", "MaryCalls");
+  // State 0 = true, 1 = false.
+  net.set_cpt("Burglary", CptMatrix{{0.001, 0.999}});
+  net.set_cpt("Earthquake", CptMatrix{{0.002, 0.998}});
+  net.set_cpt("Alarm", CptMatrix{{0.95, 0.05}, {0.94, 0.06}, {0.29, 0.71}, {0.001, 0.999}});
+  net.set_cpt("JohnCalls", CptMatrix{{0.90, 0.10}, {0.05, 0.95}});
+  net.set_cpt("MaryCalls", CptMatrix{{0.70, 0.30}, {0.01, 0.99}});
+  net.set_evidence("JohnCalls", 0);
+  net.set_evidence("MaryCalls", 0);
+  CHECK(net.belief("Burglary")[0] == doctest::Approx(0.284).epsilon(0.002));
+  CHECK(net.belief("Burglary")[1] == doctest::Approx(0.716).epsilon(0.002));
+  // Prior marginal of the alarm by hand: sum_{b,e} P(b) P(e) P(a | b, e) = 0.002516442.
+  net.clear_evidence();
+  CHECK(net.belief("Alarm")[0] == doctest::Approx(0.002516442).epsilon(1e-9));
+}
+
+TEST_CASE("naive Bayes: factory, fast path and general engine agree to 1e-12, batch = single") {
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int m = 2 + trial % 4, n = 1 + trial % 9;
+    Eigen::VectorXd prior = random_cpt(rng, 1, m).row(0).transpose();
+    std::vector<CptMatrix> cpts;
+    for (int i = 0; i < n; ++i) cpts.push_back(random_cpt(rng, m, 2 + (i % 3)));
+    BeliefNetwork net = BeliefNetwork::naive_bayes(prior, cpts);
+    REQUIRE(net.is_naive_bayes());
+    CHECK(net.name(0) == "B");
+    CHECK(net.name(n) == "S" + std::to_string(n));
+    std::vector<int> observed;
+    for (int i = 1; i <= n; ++i) observed.push_back(i);
+    const BeliefQuery query = net.make_query(0, observed);
+    std::vector<std::int64_t> states;
+    for (int row = 0; row < 20; ++row) {
+      for (int i = 0; i < n; ++i) {
+        states.push_back(std::uniform_int_distribution<int>(-1, int(cpts[i].cols()) - 1)(rng));
+      }
+    }
+    std::vector<double> batch(20 * m), general_batch(20 * m);
+    bool impossible = false;
+    try {
+      net.belief_batch(query, states.data(), 20, batch.data());
+    } catch (const std::invalid_argument&) {
+      impossible = true;
+    }
+    if (impossible) continue;
+    net.set_fast_path(false);
+    net.belief_batch(query, states.data(), 20, general_batch.data());
+    net.set_fast_path(true);
+    for (int row = 0; row < 20; ++row) {
+      for (int i = 0; i < n; ++i) {
+        const auto s = states[row * n + i];
+        if (s < 0) net.clear_evidence(i + 1); else net.set_evidence(i + 1, int(s));
+      }
+      net.set_fast_path(true);
+      const Eigen::VectorXd fast = net.belief(0);
+      net.set_fast_path(false);
+      const Eigen::VectorXd general = net.belief(0);
+      // By hand, Eq. 3.2/3.3: Bel(B) = beta prior * prod_i CPT_i lambda(s_i).
+      Eigen::VectorXd hand = prior;
+      for (int i = 0; i < n; ++i) {
+        const auto s = states[row * n + i];
+        if (s >= 0) hand = hand.cwiseProduct(cpts[i].col(s));
+      }
+      hand /= hand.sum();
+      CHECK((fast - general).cwiseAbs().maxCoeff() <= 1e-12);
+      CHECK((fast - hand).cwiseAbs().maxCoeff() <= 1e-12);
+      for (int b = 0; b < m; ++b) {
+        CHECK(std::abs(batch[row * m + b] - fast[b]) <= 1e-12);
+        CHECK(std::abs(general_batch[row * m + b] - fast[b]) <= 1e-12);
+      }
+    }
+  }
+}
+
+TEST_CASE("batch leaves the network's evidence unchanged and keeps other evidence") {
+  BeliefNetwork net = BeliefNetwork::naive_bayes(Eigen::Vector3d(0.5, 0.3, 0.2),
+                                                 {CptMatrix{{0.9, 0.1}, {0.5, 0.5}, {0.2, 0.8}},
+                                                  CptMatrix{{0.3, 0.7}, {0.6, 0.4}, {0.1, 0.9}}});
+  net.set_evidence("S1", 1);
+  net.set_likelihood("S2", Eigen::Vector2d(0.2, 0.7));
+  const Eigen::VectorXd before = net.belief("B");
+  std::vector<std::int64_t> rows = {0, 1, 1};  // S1 only: S2 keeps its likelihood
+  std::vector<double> out(6);
+  net.belief_batch(net.make_query("B", {"S1"}), rows.data(), 2, out.data());
+  CHECK((net.belief("B") - before).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(net.evidence_state(1) == 1);
+  net.set_evidence("S1", 0);
+  for (int b = 0; b < 3; ++b) CHECK(std::abs(out[b] - net.belief("B")[b]) <= 1e-15);
+  std::vector<std::int64_t> bad = {0, 2};
+  CHECK(has(error_of([&] { net.belief_batch(net.make_query("B", {"S1"}), bad.data(), 2, out.data()); }),
+            "evidence row 1: state 2 of 'S1' is out of range"));
+  CHECK(net.evidence_state(1) == 0);
+}
+
+TEST_CASE("JSON round trip keeps structure and CPTs exactly") {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    Case c = random_case(rng, 10);
+    const BeliefNetwork copy = BeliefNetwork::from_json(c.net.to_json());
+    BeliefNetwork again = copy;
+    CHECK(again.to_json() == c.net.to_json());
+    for (int v = 0; v < c.net.size(); ++v) {
+      CHECK(again.name(v) == c.net.name(v));
+      CHECK(again.parents(v) == c.net.parents(v));
+      CHECK(again.cpt(v) == c.net.cpt(v));
+      // Children may be listed in another order, so products may differ in the last bit.
+      CHECK((again.belief(v) - c.net.belief(v)).cwiseAbs().maxCoeff() <= 1e-15);
+    }
+  }
+}
+
+TEST_CASE("malformed JSON names the offending field") {
+  auto err = [](const std::string& text) { return error_of([&] { BeliefNetwork::from_json(text); }); };
+  CHECK(has(err("{"), "not valid JSON"));
+  CHECK(has(err("[]"), "(document)"));
+  CHECK(has(err("{}"), "(document).variables: missing"));
+  CHECK(has(err(R"({"format": "x", "variables": []})"), "format: must be"));
+  CHECK(has(err(R"({"variables": [{"card": 2}]})"), "variables[0].name: missing"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": "2"}]})"), "variables[0].card: must be an integer"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": 2}]})"), "variables[0].cpt: missing"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": 2, "cpt": [[0.5, "x"]]}]})"), "variables[0].cpt[0][1]: must be a number"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": 2, "cpt": [[0.5, 0.6]]}]})"), "variables[0].cpt: CPT of 'A' row 0 sums to"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": 2, "parents": ["Z"], "cpt": [[1, 0]]}]})"),
+            "variables[0].parents[0]: unknown variable 'Z'"));
+  CHECK(has(err(R"({"variables": [{"name": "A", "card": 2, "cpt": [[1, 0]]}, {"name": "A", "card": 2, "cpt": [[1, 0]]}]})"),
+            "variables[1]: duplicate variable name 'A'"));
+}
+
+TEST_CASE("validation: every bad input is a clear std::invalid_argument") {
+  BeliefNetwork net;
+  CHECK(has(error_of([&] { net.add_variable("", 2); }), "non-empty"));
+  CHECK(has(error_of([&] { net.add_variable("A", 0); }), "cardinality of 'A' must be between 1"));
+  net.add_variable("A", 2);
+  net.add_variable("B", 3);
+  net.add_variable("C", 2);
+  net.add_variable("D", 2);
+  CHECK(has(error_of([&] { net.add_variable("A", 2); }), "duplicate variable name 'A'"));
+  CHECK(has(error_of([&] { net.add_edge("A", "X"); }), "unknown variable 'X'"));
+  CHECK(has(error_of([&] { net.add_edge("A", "A"); }), "self-loop"));
+  net.add_edge("A", "B");
+  net.add_edge("B", "C");
+  CHECK(has(error_of([&] { net.add_edge("A", "B"); }), "duplicate edge"));
+  CHECK(has(error_of([&] { net.add_edge("C", "A"); }), "directed cycle"));
+  CHECK(has(error_of([&] { net.add_edge("A", "C"); }), "undirected loop"));
+  net.add_edge("D", "C");  // C has two parents: B (card 3), D (card 2)
+
+  CHECK(has(error_of([&] { net.set_cpt("C", CptMatrix{{0.5, 0.5}}); }), "expected shape (3, 2, 2)"));
+  CHECK(has(error_of([&] { net.set_cpt("C", std::vector<int>{2, 3, 2}, std::vector<double>(12, 0.5).data()); }),
+            "has shape (2, 3, 2); expected (3, 2, 2) (parents B, D in edge order"));
+  CHECK(has(error_of([&] { net.set_cpt("A", CptMatrix{{1.2, -0.2}}); }), "negative entry"));
+  CHECK(has(error_of([&] { net.set_cpt("A", CptMatrix{{0.5, 0.5 + 1e-8}}); }), "within 1e-9"));
+  CHECK(error_of([&] { net.set_cpt("A", CptMatrix{{0.5, 0.5 + 1e-10}}); }).empty());
+  CHECK(has(error_of([&] { net.set_cpt("A", CptMatrix{{std::nan(""), 0.5}}); }), "non-finite"));
+  CHECK(has(error_of([&] { net.compile(); }), "no CPT set for 'B'; expected shape (2, 3)"));
+  net.set_cpt("A", CptMatrix{{0.5, 0.5}});
+  net.set_cpt("B", CptMatrix{{1.0, 0.0, 0.0}, {0.0, 0.5, 0.5}});
+  net.set_cpt("D", CptMatrix{{0.5, 0.5}});
+  std::vector<double> c(12, 0.5);
+  net.set_cpt("C", {3, 2, 2}, c.data());
+  net.compile();
+
+  CHECK(has(error_of([&] { net.set_evidence("A", 2); }), "state 2 of 'A' is out of range; allowed 0..1"));
+  CHECK(has(error_of([&] { net.set_evidence("Q", 0); }), "unknown variable 'Q'"));
+  CHECK(has(error_of([&] { net.set_likelihood("B", Eigen::Vector2d(1, 1)); }), "expected 3"));
+  CHECK(has(error_of([&] { net.set_likelihood("B", Eigen::Vector3d(1, -1, 1)); }), "negative"));
+  CHECK(has(error_of([&] { net.set_likelihood("B", Eigen::Vector3d(0, 0, 0)); }), "all zero"));
+  CHECK(has(error_of([&] { net.set_likelihood("B", Eigen::Vector3d(1, std::nan(""), 1)); }), "non-finite"));
+  CHECK(has(error_of([&] { net.belief(7); }), "out of range"));
+  CHECK(has(error_of([&] { net.make_query("B", {"A", "A"}); }), "listed twice"));
+
+  // A = 0 forces B = 0; B = 1 is then impossible.
+  net.set_evidence("A", 0);
+  net.set_evidence("B", 1);
+  CHECK(has(error_of([&] { net.belief("C"); }), "probability zero"));
+  CHECK(has(error_of([&] { net.belief("A"); }), "probability zero"));
+  net.clear_evidence("B");
+  CHECK(net.belief("B")[0] == 1.0);
+  net.clear_evidence();
+  CHECK(net.belief("B")[0] == doctest::Approx(0.5));
+
+  // Changing edges after set_cpt is caught at compile.
+  net.add_variable("E", 2);
+  net.add_edge("E", "A");
+  CHECK(has(error_of([&] { net.compile(); }), "CPT of 'A' has 1 x 2 entries; expected shape (2, 2)"));
+}
+
+TEST_CASE("set_cpt after compile updates values without recompiling") {
+  BeliefNetwork net = BeliefNetwork::naive_bayes(Eigen::Vector2d(0.5, 0.5), {CptMatrix{{0.9, 0.1}, {0.2, 0.8}}});
+  net.set_evidence("S1", 0);
+  CHECK(net.belief("B")[0] == doctest::Approx(0.9 / 1.1));
+  net.set_cpt("B", CptMatrix{{0.2, 0.8}});
+  CHECK(net.belief("B")[0] == doctest::Approx(0.18 / (0.18 + 0.16)));
+  net.set_cpt("S1", CptMatrix{{0.5, 0.5}, {0.5, 0.5}});
+  CHECK(net.belief("B")[0] == doctest::Approx(0.2));
+}
