@@ -26,12 +26,15 @@ std::string shape_text(const std::vector<int>& shape) {
 
 }  // namespace
 
-const BeliefNetwork::Node& BeliefNetwork::node(int var) const {
-  if (var < 0 || var >= size()) {
-    fail("variable index " + std::to_string(var) + " is out of range: the network has " +
-         std::to_string(size()) + " variables (indices 0.." + std::to_string(size() - 1) + ")");
-  }
-  return nodes_[var];
+void BeliefNetwork::bad_index(int var) const {
+  fail("variable index " + std::to_string(var) + " is out of range: the network has " +
+       std::to_string(size()) + " variables (indices 0.." + std::to_string(size() - 1) + ")");
+}
+
+void BeliefNetwork::bad_evidence(int var, int state) const {
+  const Node& n = node(var);
+  fail("state " + std::to_string(state) + " of '" + n.name + "' is out of range; allowed 0.." +
+       std::to_string(n.card - 1));
 }
 
 int BeliefNetwork::index(const std::string& name) const {
@@ -299,30 +302,6 @@ void BeliefNetwork::allocate() {
 }
 
 // --- evidence ----------------------------------------------------------------------------------
-
-// Copies var's evidence into its lambda_e buffer (ones, one-hot or the soft vector).
-void BeliefNetwork::write_evidence(int var) {
-  const Slots& s = slots_[var];
-  double* e = buf_.data() + s.evidence;
-  const int c = nodes_[var].card;
-  switch (kind_[var]) {
-    case kNone: for (int i = 0; i < c; ++i) e[i] = 1.0; break;
-    case kHard: for (int i = 0; i < c; ++i) e[i] = (i == state_[var]) ? 1.0 : 0.0; break;
-    case kSoft: for (int i = 0; i < c; ++i) e[i] = soft_[var][i]; break;
-  }
-}
-
-void BeliefNetwork::set_evidence(int var, int state) {
-  const Node& n = node(var);
-  if (state < 0 || state >= n.card) {
-    fail("state " + std::to_string(state) + " of '" + n.name + "' is out of range; allowed 0.." +
-         std::to_string(n.card - 1));
-  }
-  kind_[var] = kHard;
-  state_[var] = state;
-  if (compiled_) write_evidence(var);
-  dirty_ = true;
-}
 
 void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood) {
   const Node& n = node(var);

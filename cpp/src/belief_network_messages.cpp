@@ -205,24 +205,25 @@ void BeliefNetwork::send_lambda(int x, int parent_slot) {
 }
 
 // B -> S1..Sn: Bel(B) = beta pi(B) lambda_e(B) prod_i CPT_i lambda_e(S_i); a hard observation
-// is one column of CPT_i, an unobserved sensor contributes ones (rows sum to 1) and is skipped.
+// is one column of CPT_i (stored transposed, so contiguous), an unobserved sensor contributes ones
+// (rows sum to 1) and is skipped.
 void BeliefNetwork::naive_bayes_root() {
   const int m = nodes_[0].card;
-  const Slots& s0 = slots_[0];
-  double* bel = buf_.data() + s0.bel;
+  double* buf = buf_.data();
+  double* bel = buf + slots_[0].bel;
   const double* prior = nodes_[0].cpt.data();
-  const double* e0 = buf_.data() + s0.evidence;
+  const double* e0 = buf + slots_[0].evidence;
+  const EvidenceKind* kind = kind_.data();
+  const int* state = state_.data();
   for (int b = 0; b < m; ++b) bel[b] = prior[b] * e0[b];
   for (int v = 1; v < size(); ++v) {
     if ((v & 15) == 0) normalise(bel, m);  // keeps thousands of sensors from underflowing
-    if (kind_[v] == kNone) continue;
-    const Slots& s = slots_[v];
-    const int c = nodes_[v].card;
-    if (kind_[v] == kHard) {
-      const double* col = buf_.data() + s.cpt_t + Eigen::Index(state_[v]) * m;
+    if (kind[v] == kHard) {
+      const double* col = buf + slots_[v].cpt_t + Eigen::Index(state[v]) * m;
       for (int b = 0; b < m; ++b) bel[b] *= col[b];
-    } else {
-      const double* e = buf_.data() + s.evidence;
+    } else if (kind[v] == kSoft) {
+      const int c = nodes_[v].card;
+      const double* e = buf + slots_[v].evidence;
       const double* cpt = nodes_[v].cpt.data();
       for (int b = 0; b < m; ++b) {
         double sum = 0.0;

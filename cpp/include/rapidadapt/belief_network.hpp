@@ -68,7 +68,17 @@ class BeliefNetwork {
   bool fast_path() const { return fast_path_; }
 
   // --- evidence ------------------------------------------------------------------------------
-  void set_evidence(int var, int state);
+  // Inline: the hot part of a query loop; anything out of range goes to the checked path.
+  void set_evidence(int var, int state) {
+    if (static_cast<size_t>(var) >= nodes_.size() ||
+        static_cast<unsigned>(state) >= static_cast<unsigned>(nodes_[var].card)) {
+      bad_evidence(var, state);
+    }
+    kind_[var] = kHard;
+    state_[var] = state;
+    if (compiled_) write_evidence(var);
+    dirty_ = true;
+  }
   void set_evidence(const std::string& name, int state) { set_evidence(index(name), state); }
   void set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood);
   void set_likelihood(const std::string& name, const Eigen::Ref<const Eigen::VectorXd>& likelihood) {
@@ -135,13 +145,27 @@ class BeliefNetwork {
   };
   enum EvidenceKind : std::uint8_t { kNone = 0, kHard = 1, kSoft = 2 };
 
-  const Node& node(int var) const;
+  const Node& node(int var) const {
+    if (static_cast<size_t>(var) >= nodes_.size()) bad_index(var);
+    return nodes_[var];
+  }
+  [[noreturn]] void bad_index(int var) const;
+  [[noreturn]] void bad_evidence(int var, int state) const;
   void invalidate_structure() { compiled_ = false; dirty_ = true; }
   void ensure_compiled() { if (!compiled_) compile(); }
   void check_cpt(int var) const;
   void build_schedule();
   void allocate();
-  void write_evidence(int var);
+  // Copies var's evidence into its lambda_e buffer (ones, one-hot or the soft vector).
+  void write_evidence(int var) {
+    double* e = buf_.data() + slots_[var].evidence;
+    const int c = nodes_[var].card;
+    switch (kind_[var]) {
+      case kNone: for (int i = 0; i < c; ++i) e[i] = 1.0; break;
+      case kHard: for (int i = 0; i < c; ++i) e[i] = (i == state_[var]) ? 1.0 : 0.0; break;
+      case kSoft: for (int i = 0; i < c; ++i) e[i] = soft_[var][i]; break;
+    }
+  }
   void check_zero(int x, double total) const;
 
   // Message passing (belief_network_messages.cpp).
@@ -180,5 +204,12 @@ class BeliefNetwork {
   std::vector<double> scratch_;  // batch: the base product of the fast path
   std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
 };
+
+// Benchmark support (bench/bench_network.py): sweeps the rows `repeats` times, each row one query
+// through the per-query API (set_evidence or clear_evidence on every observed variable, then
+// belief(target)), and returns the mean nanoseconds per query. The network's evidence on the
+// observed variables is cleared afterwards.
+double time_single_queries(BeliefNetwork& net, const BeliefQuery& query, const std::int64_t* states,
+                           Eigen::Index rows, int repeats);
 
 }  // namespace rapidadapt
