@@ -61,6 +61,8 @@ void BeliefNetwork::propagate(bool everything) {
   if (!up_ready_) upward_pass();
   up_ready_ = root_ready_ = true;
   downward_pass();
+  // The root's belief must not depend on which query came first: keep the fast path's value.
+  if (fast_path_ && naive_bayes_) naive_bayes_root();
   all_ready_ = true;
 }
 
