@@ -283,6 +283,8 @@ void BeliefNetwork::allocate() {
   ints_.assign(ints, 0);
   scratch_.assign(nodes_.empty() ? 0 : nodes_[0].card, 0.0);
   saved_.assign(2 * nodes_.size(), 0);
+  batch_col_.assign(nodes_.size(), 0);
+  batch_card_.assign(nodes_.size(), 0);
   for (int v = 0; v < size(); ++v) {
     const Slots& s = slots_[v];
     const Node& n = nodes_[v];

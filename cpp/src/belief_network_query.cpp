@@ -40,6 +40,51 @@ namespace {
                               std::to_string(card - 1) + ", or -1 for unobserved");
 }
 
+// The naive-Bayes batch: Bel(B) = base * prod_j CPT_j^T[s_j], normalised, row by row. M is the
+// behavior count when known at compile time (0: use m). Returns the first bad row, if any.
+struct NbRows {
+  const double* base;
+  const std::int64_t* states;
+  Eigen::Index rows;
+  int k;
+  const Eigen::Index* col_at;  // per observed sensor: its transposed CPT's offset in buf
+  const int* card_of;
+  const double* buf;
+  double* out;
+};
+struct Failure {
+  Eigen::Index row = -1;
+  int column = -1;  // -1 with row >= 0: probability zero
+};
+
+template <int M>
+Failure naive_bayes_rows(const NbRows& job, int m_runtime) {
+  const int m = M > 0 ? M : m_runtime;
+  constexpr int kLocal = M > 0 ? M : 64;
+  double acc[kLocal];
+  for (Eigen::Index r = 0; r < job.rows; ++r) {
+    const std::int64_t* row = job.states + r * job.k;
+    double* out = job.out + r * m;
+    double* a = (M > 0 || m <= 64) ? acc : out;
+    for (int b = 0; b < m; ++b) a[b] = job.base[b];
+    for (int j = 0; j < job.k; ++j) {
+      const std::int64_t s = row[j];
+      if (static_cast<std::uint64_t>(s) >= static_cast<std::uint64_t>(job.card_of[j])) {
+        if (s == -1) continue;
+        return Failure{r, j};
+      }
+      const double* col = job.buf + job.col_at[j] + s * m;
+      for (int b = 0; b < m; ++b) a[b] *= col[b];
+    }
+    double sum = 0.0;
+    for (int b = 0; b < m; ++b) sum += a[b];
+    if (!(sum > 0.0)) return Failure{r, -1};
+    const double inv = 1.0 / sum;
+    for (int b = 0; b < m; ++b) out[b] = a[b] * inv;
+  }
+  return Failure{};
+}
+
 }  // namespace
 
 void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* states,
@@ -75,30 +120,26 @@ void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* s
       dirty_ = true;
       naive_bayes_root();
       const double* base = buf_.data() + slots_[0].bel;
-      for (Eigen::Index r = 0; r < rows; ++r) {
-        const std::int64_t* row = states + r * k;
-        double* acc = out + r * card;
-        for (int b = 0; b < card; ++b) acc[b] = base[b];
-        for (int j = 0; j < k; ++j) {
-          const int v = query.observed[j];
-          const std::int64_t s = row[j];
-          if (s < 0) {
-            if (s != -1) bad_state(r, s, nodes_[v].name, nodes_[v].card);
-            continue;
-          }
-          if (s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
-          const double* col = buf_.data() + slots_[v].cpt_t + s * card;
-          for (int b = 0; b < card; ++b) acc[b] *= col[b];
-        }
-        double sum = 0.0;
-        for (int b = 0; b < card; ++b) sum += acc[b];
-        if (!(sum > 0.0)) {
-          throw std::invalid_argument("evidence row " + std::to_string(r) +
-                                      " has probability zero (impossible under the CPTs); "
-                                      "evidence must have positive probability");
-        }
-        const double inv = 1.0 / sum;
-        for (int b = 0; b < card; ++b) acc[b] *= inv;
+      for (int j = 0; j < k; ++j) {
+        batch_col_[j] = slots_[query.observed[j]].cpt_t;
+        batch_card_[j] = nodes_[query.observed[j]].card;
+      }
+      const NbRows job{base, states, rows, k, batch_col_.data(), batch_card_.data(), buf_.data(), out};
+      Failure f;
+      switch (card) {  // the behavior counts of the thesis get unrolled loops
+        case 2: f = naive_bayes_rows<2>(job, card); break;
+        case 3: f = naive_bayes_rows<3>(job, card); break;
+        case 4: f = naive_bayes_rows<4>(job, card); break;
+        default: f = naive_bayes_rows<0>(job, card); break;
+      }
+      if (f.row >= 0 && f.column >= 0) {
+        const int v = query.observed[f.column];
+        bad_state(f.row, states[f.row * k + f.column], nodes_[v].name, nodes_[v].card);
+      }
+      if (f.row >= 0) {
+        throw std::invalid_argument("evidence row " + std::to_string(f.row) +
+                                    " has probability zero (impossible under the CPTs); "
+                                    "evidence must have positive probability");
       }
     } else {
       const bool everything = slots_[query.target].tree_parent >= 0;

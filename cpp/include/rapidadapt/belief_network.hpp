@@ -203,6 +203,8 @@ class BeliefNetwork {
   std::vector<Eigen::VectorXd> soft_;
   std::vector<double> scratch_;  // batch: the base product of the fast path
   std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
+  std::vector<Eigen::Index> batch_col_;  // batch fast path: per observed sensor, its CPT^T in buf_
+  std::vector<int> batch_card_;          // and its cardinality
 };
 
 // Benchmark support (bench/bench_network.py): sweeps the rows `repeats` times, each row one query
