@@ -1,0 +1,48 @@
+"""The belief-network benchmark runs end to end in --quick mode: ours and numpy always (answers
+checked equal inside the benchmark); pgmpy/pyAgrum rows only when importable, otherwise it says so."""
+import importlib.util
+from pathlib import Path
+
+BENCH = Path(__file__).parents[2] / "bench" / "bench_network.py"
+
+
+def load_bench():
+    spec = importlib.util.spec_from_file_location("bench_network", BENCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bench_network_quick(capsys):
+    results = load_bench().main(["--quick"])
+    out = capsys.readouterr().out
+    assert results["mode"] == "quick"
+    engines = {(row["network"], row["engine"]) for row in results["table"]}
+    for network in ["behavior (3 x 8 binary)", "20-node polytree"]:
+        for engine in ["ours, C++", "ours, Python call", "ours, Python batch", "numpy, per query", "numpy, batched"]:
+            assert (network, engine) in engines
+        for check in ["numpy per query", "numpy batched"]:
+            assert f"{network}: {check}: answers equal to ours" in "\n".join(results["notes"])
+    for row in results["table"]:
+        assert row["us"] > 0 and row["ratio"] > 0
+    for anchor in ["pgmpy", "pyAgrum"]:
+        present = any(row["engine"].startswith(anchor) for row in results["table"])
+        skipped = any(why.startswith(anchor) for why in results["skipped"])
+        assert present != skipped
+        if skipped:
+            assert f"skipped rows: {anchor} not importable" in out
+    assert "| network | engine | median µs/query |" in out
+
+
+def test_bench_network_quick_without_anchors(monkeypatch, capsys):
+    import sys
+
+    for name in list(sys.modules) + ["pgmpy", "pyagrum", "pyAgrum"]:
+        if name.split(".")[0] in ("pgmpy", "pyagrum", "pyAgrum"):
+            monkeypatch.setitem(sys.modules, name, None)  # makes the import fail
+    results = load_bench().main(["--quick"])
+    out = capsys.readouterr().out
+    assert not any(row["engine"].startswith(("pgmpy", "pyAgrum")) for row in results["table"])
+    assert "skipped rows: pgmpy not importable" in out
+    assert "skipped rows: pyAgrum not importable" in out
+    assert any(row["engine"] == "numpy, batched" for row in results["table"])
