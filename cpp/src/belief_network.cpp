@@ -284,6 +284,8 @@ void BeliefNetwork::allocate() {
   scratch_.assign(nodes_.empty() ? 0 : nodes_[0].card, 0.0);
   saved_.assign(2 * nodes_.size(), 0);
   batch_col_.assign(nodes_.size(), 0);
+  nb_col_.assign(nodes_.size(), 0);
+  for (int v = 0; v < size(); ++v) nb_col_[v] = slots_[v].cpt_t;
   batch_card_.assign(nodes_.size(), 0);
   for (int v = 0; v < size(); ++v) {
     const Slots& s = slots_[v];

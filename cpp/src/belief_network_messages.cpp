@@ -206,33 +206,57 @@ void BeliefNetwork::send_lambda(int x, int parent_slot) {
   normalise(out, cu);
 }
 
+namespace {
+
+// bel *= CPT_v^T[state_v] for every hard-evidence sensor v; M is the behavior count when known at
+// compile time (0: m), so the thesis' 2-4 behaviors run in registers.
+template <int M, class Kind>
+void multiply_hard_columns(double* bel, int m_runtime, int n, const Kind* kind, const int* state,
+                           const Eigen::Index* col_at, const double* buf) {
+  const int m = M > 0 ? M : m_runtime;
+  double local[M > 0 ? M : 1];
+  double* acc = M > 0 ? local : bel;
+  for (int b = 0; M > 0 && b < m; ++b) local[b] = bel[b];
+  for (int v = 1; v < n; ++v) {
+    if ((v & 15) == 0) normalise(acc, m);  // keeps thousands of sensors from underflowing
+    if (static_cast<int>(kind[v]) != 1) continue;  // hard evidence only
+    const double* col = buf + col_at[v] + Eigen::Index(state[v]) * m;
+    for (int b = 0; b < m; ++b) acc[b] *= col[b];
+  }
+  for (int b = 0; M > 0 && b < m; ++b) bel[b] = local[b];
+}
+
+}  // namespace
+
 // B -> S1..Sn: Bel(B) = beta pi(B) lambda_e(B) prod_i CPT_i lambda_e(S_i); a hard observation
 // is one column of CPT_i (stored transposed, so contiguous), an unobserved sensor contributes ones
-// (rows sum to 1) and is skipped.
+// (rows sum to 1) and is skipped, a soft one costs a matrix-vector product.
 void BeliefNetwork::naive_bayes_root() {
   const int m = nodes_[0].card;
+  const int n = size();
   double* buf = buf_.data();
   double* bel = buf + slots_[0].bel;
   const double* prior = nodes_[0].cpt.data();
   const double* e0 = buf + slots_[0].evidence;
-  const EvidenceKind* kind = kind_.data();
-  const int* state = state_.data();
   for (int b = 0; b < m; ++b) bel[b] = prior[b] * e0[b];
-  for (int v = 1; v < size(); ++v) {
-    if ((v & 15) == 0) normalise(bel, m);  // keeps thousands of sensors from underflowing
-    if (kind[v] == kHard) {
-      const double* col = buf + slots_[v].cpt_t + Eigen::Index(state[v]) * m;
-      for (int b = 0; b < m; ++b) bel[b] *= col[b];
-    } else if (kind[v] == kSoft) {
-      const int c = nodes_[v].card;
-      const double* e = buf + slots_[v].evidence;
-      const double* cpt = nodes_[v].cpt.data();
-      for (int b = 0; b < m; ++b) {
-        double sum = 0.0;
-        for (int d = 0; d < c; ++d) sum += cpt[Eigen::Index(b) * c + d] * e[d];
-        bel[b] *= sum;
-      }
+  const Eigen::Index* col_at = nb_col_.data();
+  switch (m) {
+    case 2: multiply_hard_columns<2>(bel, m, n, kind_.data(), state_.data(), col_at, buf); break;
+    case 3: multiply_hard_columns<3>(bel, m, n, kind_.data(), state_.data(), col_at, buf); break;
+    case 4: multiply_hard_columns<4>(bel, m, n, kind_.data(), state_.data(), col_at, buf); break;
+    default: multiply_hard_columns<0>(bel, m, n, kind_.data(), state_.data(), col_at, buf); break;
+  }
+  for (int v = 1; v < n; ++v) {
+    if (kind_[v] != kSoft) continue;
+    const int c = nodes_[v].card;
+    const double* e = buf + slots_[v].evidence;
+    const double* cpt = nodes_[v].cpt.data();
+    for (int b = 0; b < m; ++b) {
+      double sum = 0.0;
+      for (int d = 0; d < c; ++d) sum += cpt[Eigen::Index(b) * c + d] * e[d];
+      bel[b] *= sum;
     }
+    normalise(bel, m);
   }
   double sum = 0.0;
   for (int b = 0; b < m; ++b) sum += bel[b];

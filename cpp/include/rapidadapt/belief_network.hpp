@@ -203,6 +203,7 @@ class BeliefNetwork {
   std::vector<Eigen::VectorXd> soft_;
   std::vector<double> scratch_;  // batch: the base product of the fast path
   std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
+  std::vector<Eigen::Index> nb_col_;     // fast path: per variable, its CPT^T's offset in buf_
   std::vector<Eigen::Index> batch_col_;  // batch fast path: per observed sensor, its CPT^T in buf_
   std::vector<int> batch_card_;          // and its cardinality
 };
