@@ -412,3 +412,37 @@ def test_set_cpt_after_queries_updates_values():
     np.testing.assert_allclose(net.belief("B"), [0.9 / 1.1, 0.2 / 1.1])
     net.set_cpt("B", [0.2, 0.8])
     np.testing.assert_allclose(net.belief("B"), [0.18 / 0.34, 0.16 / 0.34])
+
+
+@settings(max_examples=40, deadline=None)
+@given(polytrees(max_nodes=12))
+def test_json_round_trip_of_random_polytrees(tree):
+    cards, parents, edges, seed = tree
+    net, parents, cpts, _ = build(cards, parents, edges, seed)
+    back = ra.BeliefNetwork.from_json(net.to_json())
+    assert back.variables == net.variables
+    for v, name in enumerate(net.variables):
+        assert back.parents(name) == net.parents(name)
+        np.testing.assert_array_equal(back.cpt(name), cpts[v])
+    for name, b in net.beliefs().items():
+        np.testing.assert_allclose(back.belief(name), b, rtol=0, atol=1e-15)
+
+
+def test_small_and_disconnected_networks():
+    net = ra.BeliefNetwork()
+    net.add_variable("only", 1)  # a single state is allowed
+    net.set_cpt("only", [1.0])
+    assert net.belief("only").tolist() == [1.0]
+    net.add_variable("coin", 2)
+    net.set_cpt("coin", [0.25, 0.75])
+    np.testing.assert_allclose(net.belief("coin"), [0.25, 0.75])
+    net.add_variable("die", 3)
+    net.set_cpt("die", [0.2, 0.3, 0.5])
+    net.set_likelihood("die", [0, 1, 1])
+    np.testing.assert_allclose(net.belief("die"), [0, 0.375, 0.625])
+    np.testing.assert_allclose(net.belief("coin"), [0.25, 0.75])  # independent components
+    # Impossible evidence anywhere makes P(evidence) = 0 for the whole network.
+    net.set_cpt("die", [0.0, 0.5, 0.5])
+    net.set_likelihood("die", [1, 0, 0])
+    with pytest.raises(ValueError, match="probability zero"):
+        net.belief("coin")
