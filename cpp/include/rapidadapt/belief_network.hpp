@@ -5,8 +5,8 @@
 // Contract
 // - Variables have a name (unique, non-empty) and a cardinality >= 1; states are 0..card-1.
 // - Edges are directed parent -> child. A node may have any number of parents; the graph must be a
-//   polytree (a forest when directions are ignored): a directed cycle or an undirected loop is an
-//   error at compile().
+//   polytree (a forest when directions are ignored): add_edge rejects an edge that would close a
+//   directed cycle or an undirected loop.
 // - The CPT of a variable with parents U1..Uk (in edge-insertion order) and cardinality c has the
 //   shape (card U1, ..., card Uk, c): the last axis is the child and every row is a distribution
 //   (Eq. 3.1). As a matrix it has prod(card Ui) rows, the first parent varying slowest (numpy's C
@@ -14,13 +14,15 @@
 // - Evidence: hard (one state) or soft/virtual (a non-negative likelihood vector, not all zero).
 //   Changing evidence never rebuilds the structure; only the messages are recomputed.
 // - belief(v) = P(v | evidence), normalised. Evidence of probability zero is an error at query time.
-// - Every error is std::invalid_argument whose message says what was wrong and what is allowed.
+// - Every error is std::invalid_argument whose message says what was wrong and what is allowed
+//   (save/load: std::runtime_error when the file cannot be opened).
 // - After compile() (implicit on the first query) a query allocates nothing: every message buffer
 //   is preallocated.
 // - Beliefs of a component's root (its first variable) need only the upward pass; any other belief
 //   triggers the downward pass as well. A naive-Bayes network (one root, every other variable a
-//   leaf child of it) has a fast path for the root's belief; set_fast_path(false) turns it off so
-//   that tests can compare it with the general engine.
+//   leaf child of it; variable 0 is the root) has a fast path for the root's belief;
+//   set_fast_path(false) turns it off so that tests can compare it with the general engine.
+// - Not thread-safe: a query writes the network's message buffers. Use one network per thread.
 #include <Eigen/Core>
 
 #include <cstdint>
