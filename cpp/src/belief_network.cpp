@@ -2,6 +2,7 @@
 // belief_network_messages.cpp, queries in belief_network_query.cpp.
 #include "rapidadapt/belief_network.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <sstream>
@@ -284,6 +285,9 @@ void BeliefNetwork::allocate() {
   scratch_.assign(nodes_.empty() ? 0 : nodes_[0].card, 0.0);
   saved_.assign(2 * nodes_.size(), 0);
   batch_col_.assign(nodes_.size(), 0);
+  int max_card = 1;
+  for (const Node& n : nodes_) max_card = std::max(max_card, n.card);
+  ones_.assign(max_card, 1.0);
   nb_col_.assign(nodes_.size(), 0);
   for (int v = 0; v < size(); ++v) nb_col_[v] = slots_[v].cpt_t;
   batch_card_.assign(nodes_.size(), 0);

@@ -25,7 +25,31 @@ inline void normalise(double* v, int n) {
   }
 }
 
+// Up to three parents, the parent configurations are visited by nested loops in C order (the CPT
+// row order), each with its parent states: no per-row table lookups. Unused axes have card 1.
+constexpr int kNestedParents = 3;
+
+template <class F>
+inline void for_each_row(const int* cards, F&& f) {
+  int r = 0;
+  for (int a = 0; a < cards[0]; ++a) {
+    for (int b = 0; b < cards[1]; ++b) {
+      for (int c = 0; c < cards[2]; ++c, ++r) f(r, a, b, c);
+    }
+  }
+}
+
 }  // namespace
+
+// Parent pi messages and cardinalities for the nested loops; skip (if >= 0) reads as ones.
+void BeliefNetwork::nested_parents(int x, int skip, const double** msg, int* cards) const {
+  const Node& n = nodes_[x];
+  for (int i = 0; i < kNestedParents; ++i) {
+    const bool used = i < static_cast<int>(n.parents.size());
+    cards[i] = used ? nodes_[n.parents[i]].card : 1;
+    msg[i] = (used && i != skip) ? buf_.data() + edges_[n.parent_edges[i]].pi_msg : ones_.data();
+  }
+}
 
 void BeliefNetwork::check_zero(int x, double total) const {
   if (total > 0.0 && total <= 1e300) return;
@@ -129,6 +153,19 @@ void BeliefNetwork::compute_pi(int x) {
     return;
   }
   for (int y = 0; y < n.card; ++y) pi[y] = 0.0;
+  if (k <= kNestedParents) {
+    const double* msg[kNestedParents];
+    int cards[kNestedParents];
+    nested_parents(x, -1, msg, cards);
+    const int c = n.card;
+    for_each_row(cards, [&](int r, int a, int b, int d) {
+      const double q = msg[0][a] * msg[1][b] * msg[2][d];
+      if (q == 0.0) return;
+      const double* row = cpt + Eigen::Index(r) * c;
+      for (int y = 0; y < c; ++y) pi[y] += q * row[y];
+    });
+    return;
+  }
   const int* states = ints_.data() + s.row_states;
   for (int r = 0; r < s.rows; ++r, states += k) {
     double q = 1.0;
@@ -195,6 +232,17 @@ void BeliefNetwork::send_lambda(int x, int parent_slot) {
     return;
   }
   for (int u = 0; u < cu; ++u) out[u] = 0.0;
+  if (k <= kNestedParents) {
+    const double* msg[kNestedParents];
+    int cards[kNestedParents];
+    nested_parents(x, parent_slot, msg, cards);
+    for_each_row(cards, [&](int r, int a, int b, int d) {
+      const int state[kNestedParents] = {a, b, d};
+      out[state[parent_slot]] += w[r] * msg[0][a] * msg[1][b] * msg[2][d];
+    });
+    normalise(out, cu);
+    return;
+  }
   const int* states = ints_.data() + s.row_states;
   for (int r = 0; r < s.rows; ++r, states += k) {
     double q = w[r];

@@ -181,6 +181,7 @@ class BeliefNetwork {
   void send_pi(int x, int child_slot);
   void send_lambda(int x, int parent_slot);
   void naive_bayes_root();
+  void nested_parents(int x, int skip, const double** msg, int* cards) const;
 
   std::vector<Node> nodes_;
   std::vector<Edge> edges_;
@@ -205,6 +206,7 @@ class BeliefNetwork {
   std::vector<Eigen::VectorXd> soft_;
   std::vector<double> scratch_;  // batch: the base product of the fast path
   std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
+  std::vector<double> ones_;             // read-only ones, as long as the largest cardinality
   std::vector<Eigen::Index> nb_col_;     // fast path: per variable, its CPT^T's offset in buf_
   std::vector<Eigen::Index> batch_col_;  // batch fast path: per observed sensor, its CPT^T in buf_
   std::vector<int> batch_card_;          // and its cardinality
