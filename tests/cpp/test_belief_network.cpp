@@ -388,3 +388,46 @@ TEST_CASE("set_cpt after compile updates values without recompiling") {
   net.set_cpt("S1", CptMatrix{{0.5, 0.5}, {0.5, 0.5}});
   CHECK(net.belief("B")[0] == doctest::Approx(0.2));
 }
+
+TEST_CASE("naive Bayes with many sensors and soft evidence everywhere: fast path = general engine") {
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int m : {2, 3, 4, 7}) {
+    Eigen::VectorXd prior = random_cpt(rng, 1, m).row(0).transpose();
+    std::vector<CptMatrix> cpts;
+    for (int i = 0; i < 40; ++i) cpts.push_back(random_cpt(rng, m, 2 + i % 3));
+    BeliefNetwork net = BeliefNetwork::naive_bayes(prior, cpts);
+    for (int round = 0; round < 20; ++round) {
+      net.clear_evidence();
+      for (int v = 0; v <= 40; ++v) {
+        const int card = net.cardinality(v);
+        const double pick = u(rng);
+        if (pick < 0.5 && v > 0) {
+          net.set_evidence(v, std::uniform_int_distribution<int>(0, card - 1)(rng));
+        } else if (pick < 0.8) {
+          Eigen::VectorXd lik(card);
+          for (int d = 0; d < card; ++d) lik[d] = 0.1 + u(rng);
+          net.set_likelihood(v, lik);
+        }
+      }
+      Eigen::VectorXd fast, general;
+      bool impossible = false;
+      net.set_fast_path(true);
+      try {
+        fast = net.belief(0);
+      } catch (const std::invalid_argument&) {
+        impossible = true;
+      }
+      net.set_fast_path(false);
+      if (impossible) {
+        CHECK(has(error_of([&] { net.belief(0); }), "probability zero"));
+        continue;
+      }
+      general = net.belief(0);
+      CHECK((fast - general).cwiseAbs().maxCoeff() <= 1e-12);
+      const Eigen::VectorXd leaf = net.belief(40);  // needs the downward pass
+      net.set_fast_path(true);
+      CHECK((net.belief(40) - leaf).cwiseAbs().maxCoeff() <= 1e-12);
+    }
+  }
+}
