@@ -68,6 +68,25 @@ int BeliefNetwork::add_variable(const std::string& name, int card) {
   return size() - 1;
 }
 
+// Is `to` reachable from `from`? Along child links only (directed), or along any link.
+bool BeliefNetwork::reachable(int from, int to, bool directed) const {
+  std::vector<char> seen(size(), 0);
+  std::deque<int> todo{from};
+  seen[from] = 1;
+  while (!todo.empty()) {
+    const int x = todo.front();
+    todo.pop_front();
+    for (const auto* list : {&nodes_[x].children, &nodes_[x].parents}) {
+      for (int y : *list) {
+        if (y == to) return true;
+        if (!seen[y]) { seen[y] = 1; todo.push_back(y); }
+      }
+      if (directed) break;
+    }
+  }
+  return false;
+}
+
 // Rejects the edge at once if it would close a loop: a polytree stays a forest when directions
 // are ignored, so parent and child must not be connected yet.
 void BeliefNetwork::add_edge(const std::string& parent, const std::string& child) {
@@ -76,39 +95,14 @@ void BeliefNetwork::add_edge(const std::string& parent, const std::string& child
   for (int q : nodes_[c].parents) {
     if (q == p) fail("duplicate edge '" + parent + "' -> '" + child + "'");
   }
-  // Directed path child ->...-> parent means a directed cycle.
-  std::vector<char> seen(size(), 0);
-  std::deque<int> todo{c};
-  seen[c] = 1;
-  while (!todo.empty()) {
-    const int x = todo.front();
-    todo.pop_front();
-    for (int y : nodes_[x].children) {
-      if (y == p) {
-        fail("edge '" + parent + "' -> '" + child + "' would close a directed cycle ('" + child +
-             "' is already an ancestor of '" + parent + "'); a belief network must be acyclic");
-      }
-      if (!seen[y]) { seen[y] = 1; todo.push_back(y); }
-    }
+  if (reachable(c, p, true)) {
+    fail("edge '" + parent + "' -> '" + child + "' would close a directed cycle ('" + child +
+         "' is already an ancestor of '" + parent + "'); a belief network must be acyclic");
   }
-  // Undirected path means a loop: a DAG, but not a polytree.
-  std::fill(seen.begin(), seen.end(), 0);
-  todo.assign(1, c);
-  seen[c] = 1;
-  while (!todo.empty()) {
-    const int x = todo.front();
-    todo.pop_front();
-    for (const auto* list : {&nodes_[x].parents, &nodes_[x].children}) {
-      for (int y : *list) {
-        if (y == p) {
-          fail("edge '" + parent + "' -> '" + child + "' would close an undirected loop ('" +
-               parent + "' and '" + child +
-               "' are already connected); message passing needs a polytree (no loops even "
-               "when directions are ignored)");
-        }
-        if (!seen[y]) { seen[y] = 1; todo.push_back(y); }
-      }
-    }
+  if (reachable(c, p, false)) {
+    fail("edge '" + parent + "' -> '" + child + "' would close an undirected loop ('" + parent +
+         "' and '" + child + "' are already connected); message passing needs a polytree (no "
+         "loops even when directions are ignored)");
   }
   Edge e;
   e.parent = p;

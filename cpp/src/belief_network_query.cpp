@@ -93,81 +93,91 @@ void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* s
   node(query.target);
   for (int v : query.observed) node(v);
   ensure_compiled();
-  const int k = static_cast<int>(query.observed.size());
-  const int card = nodes_[query.target].card;
   bool fast = fast_path_ && naive_bayes_ && query.target == 0;
   for (int v : query.observed) fast = fast && v != 0;
-
-  // Park the observed variables' own evidence; restored below whatever happens.
+  // Park the observed variables' own evidence; restore it whatever happens.
+  const int k = static_cast<int>(query.observed.size());
   for (int j = 0; j < k; ++j) {
-    const int v = query.observed[j];
-    saved_[2 * j] = kind_[v];
-    saved_[2 * j + 1] = state_[v];
+    saved_[2 * j] = kind_[query.observed[j]];
+    saved_[2 * j + 1] = state_[query.observed[j]];
   }
-  auto restore = [&] {
+  try {
+    if (fast) batch_naive_bayes(query, states, rows, out);
+    else batch_general(query, states, rows, out);
+  } catch (...) {
+    restore_observed(query);
+    throw;
+  }
+  restore_observed(query);
+}
+
+void BeliefNetwork::restore_observed(const BeliefQuery& query) {
+  for (size_t j = 0; j < query.observed.size(); ++j) {
+    const int v = query.observed[j];
+    kind_[v] = static_cast<EvidenceKind>(saved_[2 * j]);
+    state_[v] = saved_[2 * j + 1];
+    write_evidence(v);
+  }
+  dirty_ = true;
+}
+
+// Bel(B) over the unobserved part once, then one CPT column per observed sensor and row.
+void BeliefNetwork::batch_naive_bayes(const BeliefQuery& query, const std::int64_t* states,
+                                      Eigen::Index rows, double* out) {
+  const int k = static_cast<int>(query.observed.size());
+  const int m = nodes_[0].card;
+  for (int v : query.observed) kind_[v] = kNone;
+  dirty_ = true;
+  naive_bayes_root();
+  for (int j = 0; j < k; ++j) {
+    batch_col_[j] = slots_[query.observed[j]].cpt_t;
+    batch_card_[j] = nodes_[query.observed[j]].card;
+  }
+  const NbRows job{buf_.data() + slots_[0].bel, states, rows, k, batch_col_.data(),
+                   batch_card_.data(), buf_.data(), out};
+  Failure f;
+  switch (m) {  // the behavior counts of the thesis get unrolled loops
+    case 2: f = naive_bayes_rows<2>(job, m); break;
+    case 3: f = naive_bayes_rows<3>(job, m); break;
+    case 4: f = naive_bayes_rows<4>(job, m); break;
+    default: f = naive_bayes_rows<0>(job, m); break;
+  }
+  if (f.row >= 0 && f.column >= 0) {
+    const int v = query.observed[f.column];
+    bad_state(f.row, states[f.row * k + f.column], nodes_[v].name, nodes_[v].card);
+  }
+  if (f.row >= 0) {
+    throw std::invalid_argument("evidence row " + std::to_string(f.row) +
+                                " has probability zero (impossible under the CPTs); "
+                                "evidence must have positive probability");
+  }
+}
+
+// Any network: set the row's hard evidence, propagate, copy Bel(target).
+void BeliefNetwork::batch_general(const BeliefQuery& query, const std::int64_t* states,
+                                  Eigen::Index rows, double* out) {
+  const int k = static_cast<int>(query.observed.size());
+  const int card = nodes_[query.target].card;
+  const bool everything = slots_[query.target].tree_parent >= 0;
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const std::int64_t* row = states + r * k;
     for (int j = 0; j < k; ++j) {
       const int v = query.observed[j];
-      kind_[v] = static_cast<EvidenceKind>(saved_[2 * j]);
-      state_[v] = saved_[2 * j + 1];
+      const std::int64_t s = row[j];
+      if (s < -1 || s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
+      kind_[v] = s < 0 ? kNone : kHard;
+      state_[v] = static_cast<int>(s);
       write_evidence(v);
     }
     dirty_ = true;
-  };
-  try {
-    if (fast) {
-      // Bel(B) over the unobserved part once, then one CPT column per observed sensor and row.
-      for (int v : query.observed) kind_[v] = kNone;
-      dirty_ = true;
-      naive_bayes_root();
-      const double* base = buf_.data() + slots_[0].bel;
-      for (int j = 0; j < k; ++j) {
-        batch_col_[j] = slots_[query.observed[j]].cpt_t;
-        batch_card_[j] = nodes_[query.observed[j]].card;
-      }
-      const NbRows job{base, states, rows, k, batch_col_.data(), batch_card_.data(), buf_.data(), out};
-      Failure f;
-      switch (card) {  // the behavior counts of the thesis get unrolled loops
-        case 2: f = naive_bayes_rows<2>(job, card); break;
-        case 3: f = naive_bayes_rows<3>(job, card); break;
-        case 4: f = naive_bayes_rows<4>(job, card); break;
-        default: f = naive_bayes_rows<0>(job, card); break;
-      }
-      if (f.row >= 0 && f.column >= 0) {
-        const int v = query.observed[f.column];
-        bad_state(f.row, states[f.row * k + f.column], nodes_[v].name, nodes_[v].card);
-      }
-      if (f.row >= 0) {
-        throw std::invalid_argument("evidence row " + std::to_string(f.row) +
-                                    " has probability zero (impossible under the CPTs); "
-                                    "evidence must have positive probability");
-      }
-    } else {
-      const bool everything = slots_[query.target].tree_parent >= 0;
-      for (Eigen::Index r = 0; r < rows; ++r) {
-        const std::int64_t* row = states + r * k;
-        for (int j = 0; j < k; ++j) {
-          const int v = query.observed[j];
-          const std::int64_t s = row[j];
-          if (s < -1 || s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
-          kind_[v] = s < 0 ? kNone : kHard;
-          state_[v] = static_cast<int>(s);
-          write_evidence(v);
-        }
-        dirty_ = true;
-        try {
-          propagate(everything);
-        } catch (const std::invalid_argument& e) {
-          throw std::invalid_argument("evidence row " + std::to_string(r) + ": " + e.what());
-        }
-        const double* bel = buf_.data() + slots_[query.target].bel;
-        for (int i = 0; i < card; ++i) out[r * card + i] = bel[i];
-      }
+    try {
+      propagate(everything);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("evidence row " + std::to_string(r) + ": " + e.what());
     }
-  } catch (...) {
-    restore();
-    throw;
+    const double* bel = buf_.data() + slots_[query.target].bel;
+    for (int i = 0; i < card; ++i) out[r * card + i] = bel[i];
   }
-  restore();
 }
 
 }  // namespace rapidadapt

@@ -156,6 +156,7 @@ class BeliefNetwork {
   void invalidate_structure() { compiled_ = false; dirty_ = true; }
   void ensure_compiled() { if (!compiled_) compile(); }
   void check_cpt(int var) const;
+  bool reachable(int from, int to, bool directed) const;
   void build_schedule();
   void allocate();
   // Copies var's evidence into its lambda_e buffer (ones, one-hot or the soft vector).
@@ -182,6 +183,11 @@ class BeliefNetwork {
   void send_lambda(int x, int parent_slot);
   void naive_bayes_root();
   void nested_parents(int x, int skip, const double** msg, int* cards) const;
+
+  // Batches (belief_network_query.cpp).
+  void batch_naive_bayes(const BeliefQuery& query, const std::int64_t* states, Eigen::Index rows, double* out);
+  void batch_general(const BeliefQuery& query, const std::int64_t* states, Eigen::Index rows, double* out);
+  void restore_observed(const BeliefQuery& query);
 
   std::vector<Node> nodes_;
   std::vector<Edge> edges_;
