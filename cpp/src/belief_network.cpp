@@ -42,7 +42,8 @@ int BeliefNetwork::index(const std::string& name) const {
   auto it = by_name_.find(name);
   if (it == by_name_.end()) {
     std::string known;
-    for (const Node& n : nodes_) known += (known.empty() ? "'" : ", '") + n.name + "'";
+    for (size_t i = 0; i < nodes_.size() && i < 12; ++i) known += (i ? ", '" : "'") + nodes_[i].name + "'";
+    if (nodes_.size() > 12) known += ", ... (" + std::to_string(nodes_.size()) + " in all)";
     fail("unknown variable '" + name + "'; the network has " +
          (known.empty() ? std::string("no variables") : known));
   }
