@@ -3,6 +3,7 @@
 #include "rapidadapt/belief_network.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <sstream>
@@ -26,6 +27,14 @@ std::string shape_text(const std::vector<int>& shape) {
 [[noreturn]] void fail(const std::string& message) { throw std::invalid_argument(message); }
 
 }  // namespace
+
+// Ids are unique across networks, so a query can tell whether it was made for this structure.
+void BeliefNetwork::invalidate_structure() {
+  static std::atomic<std::uint64_t> next_id{1};
+  structure_ = next_id++;
+  compiled_ = false;
+  dirty_ = true;
+}
 
 void BeliefNetwork::bad_index(int var) const {
   fail("variable index " + std::to_string(var) + " is out of range: the network has " +
@@ -251,6 +260,12 @@ void BeliefNetwork::build_schedule() {
         }
       }
     }
+  }
+  order_up_parent_.resize(order_.size());
+  order_up_child_.resize(order_.size());
+  for (size_t i = 0; i < order_.size(); ++i) {
+    order_up_parent_[i] = slots_[order_[i]].up_parent;
+    order_up_child_[i] = slots_[order_[i]].up_child;
   }
   naive_bayes_ = size() >= 2 && roots_.size() == 1 && nodes_[0].parents.empty() &&
                  static_cast<int>(nodes_[0].children.size()) == size() - 1;

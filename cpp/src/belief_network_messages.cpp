@@ -93,20 +93,27 @@ void BeliefNetwork::propagate(bool everything) {
 // Leaves towards the roots: every variable sends to its tree parent, which may be one of its
 // parents (a lambda message) or one of its children (a pi message).
 void BeliefNetwork::upward_pass() {
-  for (auto it = order_.rbegin(); it != order_.rend(); ++it) {
-    const int x = *it;
-    const Slots& s = slots_[x];
-    if (s.tree_parent < 0) {
+  pass_towards(order_.data(), order_up_parent_.data(), order_up_child_.data(),
+               static_cast<int>(order_.size()));
+}
+
+// One pass over a breadth-first order, backwards; an entry with no tree parent is a root and
+// gets its belief.
+void BeliefNetwork::pass_towards(const int* order, const int* up_parent, const int* up_child,
+                                 int count) {
+  for (int i = count - 1; i >= 0; --i) {
+    const int x = order[i];
+    if (up_parent[i] >= 0) {
+      compute_lambda(x);
+      compute_row_weights(x);
+      send_lambda(x, up_parent[i]);
+    } else if (up_child[i] >= 0) {
+      compute_pi(x);
+      send_pi(x, up_child[i]);
+    } else {
       compute_lambda(x);
       compute_pi(x);
       compute_bel(x);
-    } else if (s.up_parent >= 0) {
-      compute_lambda(x);
-      compute_row_weights(x);
-      send_lambda(x, s.up_parent);
-    } else {
-      compute_pi(x);
-      send_pi(x, s.up_child);
     }
   }
 }

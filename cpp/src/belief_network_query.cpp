@@ -1,4 +1,5 @@
 // Queries: one belief, and a batch of evidence rows for one pattern of observed variables.
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -21,7 +22,41 @@ BeliefQuery BeliefNetwork::make_query(int target, const std::vector<int>& observ
     if (seen[v]) throw std::invalid_argument("variable '" + nodes_[v].name + "' is listed twice in the observed variables; list each once");
     seen[v] = 1;
   }
-  return BeliefQuery{target, observed};
+  BeliefQuery q;
+  q.target = target;
+  q.observed = observed;
+  q.structure = structure_;
+  // Breadth first from the target over its component.
+  std::vector<char> in(size(), 0);
+  q.order.push_back(target);
+  q.up_parent.push_back(-1);
+  q.up_child.push_back(-1);
+  in[target] = 1;
+  for (size_t head = 0; head < q.order.size(); ++head) {
+    const int x = q.order[head];
+    const Node& nx = nodes_[x];
+    for (size_t i = 0; i < nx.parents.size(); ++i) {  // x's parent p: x is p's child
+      const int p = nx.parents[i];
+      if (in[p]) continue;
+      in[p] = 1;
+      q.order.push_back(p);
+      const auto& pc = nodes_[p].children;
+      q.up_parent.push_back(-1);
+      q.up_child.push_back(static_cast<int>(std::find(pc.begin(), pc.end(), x) - pc.begin()));
+    }
+    for (size_t j = 0; j < nx.children.size(); ++j) {  // x's child c: x is c's parent
+      const int c = nx.children[j];
+      if (in[c]) continue;
+      in[c] = 1;
+      q.order.push_back(c);
+      const auto& cp = nodes_[c].parents;
+      q.up_parent.push_back(static_cast<int>(std::find(cp.begin(), cp.end(), x) - cp.begin()));
+      q.up_child.push_back(-1);
+    }
+  }
+  q.local = true;
+  for (int v : observed) q.local = q.local && in[v];
+  return q;
 }
 
 BeliefQuery BeliefNetwork::make_query(const std::string& target,
@@ -153,12 +188,23 @@ void BeliefNetwork::batch_naive_bayes(const BeliefQuery& query, const std::int64
   }
 }
 
-// Any network: set the row's hard evidence, propagate, copy Bel(target).
+// Any network: set the row's hard evidence, propagate, copy Bel(target). When the query's own
+// schedule fits, a row is one pass towards the target over its component; the other components'
+// evidence does not change in the batch, so their probability is checked once, up front.
 void BeliefNetwork::batch_general(const BeliefQuery& query, const std::int64_t* states,
                                   Eigen::Index rows, double* out) {
   const int k = static_cast<int>(query.observed.size());
   const int card = nodes_[query.target].card;
   const bool everything = slots_[query.target].tree_parent >= 0;
+  const bool own = query.local && query.structure == structure_ && !query.order.empty();
+  if (own && roots_.size() > 1) {
+    for (int v : query.observed) {
+      kind_[v] = kNone;
+      write_evidence(v);
+    }
+    dirty_ = true;
+    propagate(false);  // impossible without the rows' evidence: impossible with it too
+  }
   for (Eigen::Index r = 0; r < rows; ++r) {
     const std::int64_t* row = states + r * k;
     for (int j = 0; j < k; ++j) {
@@ -171,7 +217,12 @@ void BeliefNetwork::batch_general(const BeliefQuery& query, const std::int64_t* 
     }
     dirty_ = true;
     try {
-      propagate(everything);
+      if (own) {
+        pass_towards(query.order.data(), query.up_parent.data(), query.up_child.data(),
+                     static_cast<int>(query.order.size()));
+      } else {
+        propagate(everything);
+      }
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("evidence row " + std::to_string(r) + ": " + e.what());
     }

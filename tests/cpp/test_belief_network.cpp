@@ -431,3 +431,60 @@ TEST_CASE("naive Bayes with many sensors and soft evidence everywhere: fast path
     }
   }
 }
+
+TEST_CASE("random polytrees: batch rows (one pass towards the target) equal single queries") {
+  std::mt19937_64 rng(123);
+  int rows_checked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Case c = random_case(rng, 2 + trial % 15);
+    const int n = static_cast<int>(c.card.size());
+    random_evidence(rng, c);
+    const int target = std::uniform_int_distribution<int>(0, n - 1)(rng);
+    std::vector<int> observed;
+    for (int v = 0; v < n; ++v) {
+      if (std::uniform_real_distribution<double>(0, 1)(rng) < 0.4) observed.push_back(c.net.index("v" + std::to_string(v)));
+    }
+    const int t = c.net.index("v" + std::to_string(target));
+    const BeliefQuery query = c.net.make_query(t, observed);
+    const int k = static_cast<int>(observed.size());
+    std::vector<std::int64_t> states;
+    for (int r = 0; r < 8; ++r) {
+      for (int v : observed) states.push_back(std::uniform_int_distribution<int>(-1, c.net.cardinality(v) - 1)(rng));
+    }
+    std::vector<double> out(8 * c.net.cardinality(t));
+    try {
+      c.net.belief_batch(query, states.data(), 8, out.data());
+    } catch (const std::invalid_argument& e) {
+      CHECK(has(e.what(), "probability zero"));
+      continue;
+    }
+    for (int r = 0; r < 8; ++r) {
+      BeliefNetwork single = c.net;  // the batch left c.net's evidence as it was
+      for (int j = 0; j < k; ++j) {
+        const auto s = states[r * k + j];
+        if (s < 0) single.clear_evidence(observed[j]); else single.set_evidence(observed[j], int(s));
+      }
+      const Eigen::VectorXd expected = single.belief(t);
+      for (int i = 0; i < expected.size(); ++i) CHECK(std::abs(out[r * expected.size() + i] - expected[i]) <= 1e-12);
+      ++rows_checked;
+    }
+  }
+  CHECK(rows_checked > 150);
+}
+
+TEST_CASE("a query made before the structure changed still answers correctly") {
+  BeliefNetwork net = BeliefNetwork::naive_bayes(Eigen::Vector2d(0.4, 0.6),
+                                                 {CptMatrix{{0.9, 0.1}, {0.3, 0.7}}, CptMatrix{{0.2, 0.8}, {0.6, 0.4}}});
+  const BeliefQuery query = net.make_query("S1", {"S2"});
+  net.add_variable("Z", 2);
+  net.add_edge("S1", "Z");
+  net.set_cpt("Z", CptMatrix{{0.5, 0.5}, {0.1, 0.9}});
+  net.set_evidence("Z", 1);
+  std::vector<std::int64_t> rows = {0, 1};
+  std::vector<double> out(4);
+  net.belief_batch(query, rows.data(), 2, out.data());
+  for (int r = 0; r < 2; ++r) {
+    net.set_evidence("S2", int(rows[r]));
+    CHECK(std::abs(out[2 * r] - net.belief("S1")[0]) <= 1e-12);
+  }
+}

@@ -39,6 +39,13 @@ using CptMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 struct BeliefQuery {
   int target = -1;
   std::vector<int> observed;
+  // Set by make_query, read-only for users: the target's component in breadth-first order from
+  // the target, and per entry the position of its neighbour towards the target among its parents
+  // (up_parent) or children (up_child), else -1. With it a batch row needs one pass towards the
+  // target instead of both passes.
+  std::vector<int> order, up_parent, up_child;
+  bool local = false;           // every observed variable lies in the target's component
+  std::uint64_t structure = 0;  // the network structure it was made for (unique id)
 };
 
 class BeliefNetwork {
@@ -153,7 +160,7 @@ class BeliefNetwork {
   }
   [[noreturn]] void bad_index(int var) const;
   [[noreturn]] void bad_evidence(int var, int state) const;
-  void invalidate_structure() { compiled_ = false; dirty_ = true; }
+  void invalidate_structure();
   void ensure_compiled() { if (!compiled_) compile(); }
   void check_cpt(int var) const;
   bool reachable(int from, int to, bool directed) const;
@@ -174,6 +181,7 @@ class BeliefNetwork {
   // Message passing (belief_network_messages.cpp).
   void propagate(bool everything);
   void upward_pass();
+  void pass_towards(const int* order, const int* up_parent, const int* up_child, int count);
   void downward_pass();
   void compute_lambda(int x);
   void compute_pi(int x);
@@ -202,7 +210,9 @@ class BeliefNetwork {
   bool fast_path_ = true;
   bool naive_bayes_ = false;
   std::vector<Slots> slots_;
+  std::uint64_t structure_ = 0;  // unique id of the current structure (BeliefQuery::structure)
   std::vector<int> order_;   // BFS order over all components (roots first in each)
+  std::vector<int> order_up_parent_, order_up_child_;  // per entry of order_, as in BeliefQuery
   std::vector<int> roots_;
   std::vector<double> buf_;
   std::vector<int> ints_;
