@@ -19,7 +19,8 @@
 // - After compile() (implicit on the first query) a query allocates nothing: every message buffer
 //   is preallocated.
 // - Beliefs of a component's root (its first variable) need only the upward pass; any other belief
-//   triggers the downward pass as well. A naive-Bayes network (one root, every other variable a
+//   triggers the downward pass as well (and then every belief is current). A BeliefQuery carries
+//   its own schedule rooted at its target, so a batch row costs one pass towards the target. A naive-Bayes network (one root, every other variable a
 //   leaf child of it; variable 0 is the root) has a fast path for the root's belief;
 //   set_fast_path(false) turns it off so that tests can compare it with the general engine.
 // - Not thread-safe: a query writes the network's message buffers. Use one network per thread.
