@@ -5,7 +5,9 @@ Networks (same for every engine, same evidence, answers checked equal before tim
   behavior  the naive-Bayes behavior network of the thesis: B (3 behaviors) -> S1..S8 (binary),
             every sensor observed, query Bel(B).
   polytree  a 20-node random polytree (cardinalities 2-4, up to 3 parents, fixed seed), 8 variables
-            observed, query Bel of a variable that is not the root (our engine runs both passes).
+            observed, query Bel of a variable that is not the network's root: the C++ per-query
+            API (set_evidence, belief) then runs both passes and makes every belief current; a
+            query object (Python call and batch) runs one pass towards its target.
 Engines: ours in C++ (per-query API, loop inside C++), ours from Python (one call per query, and one
 batch call), plain numpy (per query and batched), pgmpy (BeliefPropagation, VariableElimination) and
 pyAgrum (LazyPropagation) when importable.
@@ -310,6 +312,29 @@ def print_table(table):
         print(f"| {row['network']} | {row['engine']} | {row['us']:.4g} | {row['ratio']:.3g}× | {row['vs']} |")
 
 
+# The targets: (network, engine, "us" or "ratio", bound, "<=" or ">=").
+TARGETS = [
+    ("behavior (3 x 8 binary)", "ours, C++", "us", 0.1, "<="),
+    ("behavior (3 x 8 binary)", "ours, Python call", "us", 1.0, "<="),
+    ("behavior (3 x 8 binary)", "pyAgrum LazyPropagation", "ratio", 100.0, ">="),
+    ("behavior (3 x 8 binary)", "ours, Python batch", "us", 0.05, "<="),
+    ("behavior (3 x 8 binary)", "numpy, batched", "ratio", 5.0, ">="),
+    ("20-node polytree", "ours, C++", "us", 10.0, "<="),
+]
+
+
+def print_targets(table):
+    found = {(row["network"], row["engine"]): row for row in table}
+    for network, engine, key, bound, op in TARGETS:
+        row = found.get((network, engine))
+        if row is None:
+            print(f"- target {network} / {engine} {key} {op} {bound}: not measured (engine skipped)")
+            continue
+        ok = row[key] <= bound if op == "<=" else row[key] >= bound
+        unit = "µs" if key == "us" else "× ours"
+        print(f"- target {network} / {engine}: {row[key]:.4g} {unit} {op} {bound}: {'met' if ok else 'MISSED'}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny repetition counts (for the test)")
@@ -331,6 +356,7 @@ def main(argv=None):
         print(f"- {note}")
     for why in results["skipped"]:
         print(f"- skipped rows: {why}")
+    print_targets(results["table"])
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)
