@@ -20,12 +20,15 @@ against our batch, the C++ row against itself).
 Usage: python3 bench/bench_network.py [--quick] [--json out.json]
 """
 import argparse
-import json
 import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from protocol import row, write_rows  # noqa: E402
 
 import rapidadapt as ra
 from rapidadapt import _core
@@ -300,8 +303,8 @@ def bench_network(title, spec, cfg, prefix):
     for label, ts in samples.items():
         ref = samples[ref_of(label)]
         ratios = [t / r for t, r in zip(ts, ref)]
-        table.append(dict(network=title, engine=label, us=float(np.median(ts)),
-                          ratio=float(np.median(ratios)), vs=ref_of(label)))
+        table.append(dict(network=title, engine=label, us=float(np.median(ts)), us_min=float(np.min(ts)),
+                          us_max=float(np.max(ts)), ratio=float(np.median(ratios)), vs=ref_of(label)))
     return table, notes, skipped
 
 
@@ -358,9 +361,26 @@ def main(argv=None):
         print(f"- skipped rows: {why}")
     print_targets(results["table"])
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump(results, f, indent=1)
+        write_rows(protocol_rows(results), Path(args.json))
     return results
+
+
+def protocol_rows(results) -> list[dict]:
+    """The bench/README.md protocol: one table per network; targets from TARGETS."""
+    targets = {(n, e): (key, bound, op) for n, e, key, bound, op in TARGETS}
+    rows = []
+    for r in results["table"]:
+        target = targets.get((r["network"], r["engine"]))
+        text = meets = None
+        if target:
+            key, bound, op = target
+            text = f"{op} {bound:g} {'us' if key == 'us' else 'x ours'}"
+            meets = r[key] <= bound if op == "<=" else r[key] >= bound
+        rows.append(row(f"belief network: {r['network']}", r["engine"], "us", [r["us_min"], r["us"], r["us_max"]],
+                        ratio_to_ours=r["ratio"], target=text, meets_target=meets, note=f"ratio against {r['vs']}"))
+    for why in results["skipped"]:
+        rows.append(row("belief network: skipped anchors", why, "us", [float("nan")], note="not importable"))
+    return rows
 
 
 if __name__ == "__main__":
