@@ -8,6 +8,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "rapidadapt/belief_network.hpp"
 #include "rapidadapt/checkpoint.hpp"
 #include "rapidadapt/confidence.hpp"
 #include "rapidadapt/evidence_store.hpp"
@@ -85,14 +86,15 @@ void bind_rules(py::module_& m) {
       .def_readonly("capacity", &SignificanceConfig::capacity)
       .def_property_readonly("estimator", [](const SignificanceConfig& c) { return to_string(c.estimator); })
       .def("__repr__", [](const SignificanceConfig& c) { return describe(c); })
-      .def("__eq__", [](const SignificanceConfig& a, const SignificanceConfig& b) { return describe(a) == describe(b); });
+      .def("__eq__", [](const SignificanceConfig& a, const SignificanceConfig& b) { return describe(a) == describe(b); },
+           py::is_operator());
 
   py::class_<KeepAll>(m, "KeepAll", "Baseline: every datum is counted (Eq. 3.4/3.5).")
       .def(py::init([](const std::string& estimator) { return KeepAll{parse_estimator(estimator)}; }), py::kw_only(),
            py::arg("estimator") = "mean")
       .def_property_readonly("estimator", [](const KeepAll& r) { return to_string(r.estimator); })
       .def("__repr__", [](const KeepAll& r) { return describe(r); })
-      .def("__eq__", [](const KeepAll& a, const KeepAll& b) { return describe(a) == describe(b); });
+      .def("__eq__", [](const KeepAll& a, const KeepAll& b) { return describe(a) == describe(b); }, py::is_operator());
 
   py::class_<Window>(m, "Window", "Baseline: the last n data are kept.")
       .def(py::init([](int n, const std::string& estimator) {
@@ -104,7 +106,7 @@ void bind_rules(py::module_& m) {
       .def_readonly("n", &Window::n)
       .def_property_readonly("estimator", [](const Window& r) { return to_string(r.estimator); })
       .def("__repr__", [](const Window& r) { return describe(r); })
-      .def("__eq__", [](const Window& a, const Window& b) { return describe(a) == describe(b); });
+      .def("__eq__", [](const Window& a, const Window& b) { return describe(a) == describe(b); }, py::is_operator());
 
   py::class_<Forgetting>(m, "Forgetting", "Baseline: counts decay by `decay` before each datum is added.")
       .def(py::init([](double decay, const std::string& estimator) {
@@ -116,7 +118,7 @@ void bind_rules(py::module_& m) {
       .def_readonly("decay", &Forgetting::decay)
       .def_property_readonly("estimator", [](const Forgetting& r) { return to_string(r.estimator); })
       .def("__repr__", [](const Forgetting& r) { return describe(r); })
-      .def("__eq__", [](const Forgetting& a, const Forgetting& b) { return describe(a) == describe(b); });
+      .def("__eq__", [](const Forgetting& a, const Forgetting& b) { return describe(a) == describe(b); }, py::is_operator());
 }
 
 void bind_store(py::module_& m) {
@@ -272,6 +274,8 @@ void bind_policy(py::module_& m) {
            py::arg("states"))
       .def("act", [](const PolicyLearner& l, const py::handle& states) { return l.act(checked_states(l, states).data()); },
            py::arg("states"))
+      .def("to_network", &PolicyLearner::to_network,
+           "The behavior network B -> S1..Sn with the current prior and CPTs, as a BeliefNetwork.")
       .def("store", &PolicyLearner::store, py::arg("i"), py::arg("d"), py::return_value_policy::reference_internal)
       .def_property_readonly("prior_store", &PolicyLearner::prior_store, py::return_value_policy::reference_internal)
       .def_property_readonly("stored", &PolicyLearner::stored)

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "rapidadapt/belief_network.hpp"
 #include "rapidadapt/confidence.hpp"
 #include "rapidadapt/estimator.hpp"
 
@@ -176,6 +177,10 @@ int PolicyLearner::act(const int* states) const {
     if (bel[b] > bel[best]) best = b;
   }
   return best;
+}
+
+BeliefNetwork PolicyLearner::to_network() const {
+  return BeliefNetwork::naive_bayes(prior_, std::vector<CptMatrix>(cpts_.begin(), cpts_.end()));
 }
 
 PolicyTrace PolicyLearner::observe_sequence(const Eigen::Ref<const RowMatrixXi>& states,

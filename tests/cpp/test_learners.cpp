@@ -128,3 +128,32 @@ TEST_CASE("policy learner bad input") {
   CHECK_THROWS_AS(learner.cpt(2), std::invalid_argument);
   CHECK_THROWS_AS(learner.store(0, 2), std::invalid_argument);
 }
+
+#include "rapidadapt/belief_network.hpp"
+
+TEST_CASE("the learner's fast posterior equals the general belief-network engine to 1e-12") {
+  const std::vector<int> cards{2, 3, 2, 2, 4, 2, 2, 2};
+  PolicyLearner learner(3, cards);
+  std::mt19937 rng(17);
+  std::vector<std::vector<int>> seen;
+  for (int t = 0; t < 3000; ++t) {
+    std::vector<int> s(cards.size());
+    for (std::size_t i = 0; i < s.size(); ++i) s[i] = static_cast<int>(rng() % static_cast<unsigned>(cards[i]));
+    const int b = t < 1500 ? (s[4] >= 2 ? 1 : 0) : (s[0] == 0 ? 2 : 0);
+    learner.observe(s.data(), b);
+    if (t % 97 == 0) seen.push_back(s);
+  }
+  BeliefNetwork fast = learner.to_network();
+  BeliefNetwork general = learner.to_network();
+  general.set_fast_path(false);
+  for (const auto& s : seen) {
+    Eigen::VectorXd ours(3);
+    learner.posterior(s.data(), ours.data());
+    for (BeliefNetwork* net : {&fast, &general}) {
+      net->clear_evidence();
+      for (std::size_t i = 0; i < s.size(); ++i) net->set_evidence("S" + std::to_string(i + 1), s[i]);
+      const Eigen::VectorXd bel = net->belief("B");
+      CHECK((bel - ours).cwiseAbs().maxCoeff() < 1e-12);
+    }
+  }
+}

@@ -92,3 +92,29 @@ def test_soft_evidence():
                                learner.posterior([0, 2]), rtol=1e-15)
     with pytest.raises(ValueError, match="needs 3"):
         learner.posterior_soft([np.ones(2), np.ones(2)])
+
+
+def test_policy_learner_exports_the_behavior_network():
+    rng = np.random.default_rng(8)
+    cards = [2, 3, 2, 2, 4, 2, 2, 2]
+    states = np.column_stack([rng.integers(0, c, 2000) for c in cards])
+    learner = ra.PolicyLearner(3, cards)
+    learner.observe_batch(states, np.where(states[:, 4] >= 2, 1, np.where(states[:, 0] == 0, 2, 0)))
+    net = learner.to_network()
+    assert net.variables == ["B"] + [f"S{i}" for i in range(1, 9)]
+    np.testing.assert_allclose(net.cpt("B"), learner.prior(), rtol=0, atol=0)
+    np.testing.assert_allclose(net.cpt("S5"), learner.cpt(4), rtol=0, atol=0)
+    query = net.query("B", [f"S{i}" for i in range(1, 9)])
+    np.testing.assert_allclose(query(states[:300]), learner.posterior_batch(states[:300]), atol=1e-12)
+    net.fast_path = False
+    for s in states[:40]:
+        net.clear_evidence()
+        for i, v in enumerate(s):
+            net.set_evidence(f"S{i + 1}", int(v))
+        np.testing.assert_allclose(net.belief("B"), learner.posterior(s), atol=1e-12)
+
+
+def test_rules_compare_equal_by_value_and_never_raise():
+    assert ra.SignificanceConfig(theta=1e-3) == ra.SignificanceConfig(theta=1e-3)
+    assert ra.SignificanceConfig() != ra.SignificanceConfig(u=0.3)
+    assert (ra.SignificanceConfig() == 1) is False and (ra.Window(3) == "Window(3)") is False

@@ -13,6 +13,8 @@
 
 namespace rapidadapt {
 
+class BeliefNetwork;
+
 using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXb = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -62,6 +64,9 @@ class PolicyLearner {
   Eigen::VectorXd posterior_soft(const std::vector<Eigen::VectorXd>& lambdas) const;
   RowMatrixXd posterior_batch(const Eigen::Ref<const RowMatrixXi>& states) const;
   int act(const int* states) const;  // argmax Bel, lowest index on ties
+  // The behavior network B -> S1..Sn with the current prior and CPTs, for the general engine
+  // (names "B", "S1".."Sn"); its beliefs equal posterior() to rounding.
+  BeliefNetwork to_network() const;
 
   void check_states(const int* states) const;
 
