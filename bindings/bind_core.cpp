@@ -66,14 +66,27 @@ py::array confidence_change_py(const py::handle& alpha, const py::handle& j, dou
   return py::cast(out);
 }
 
+// What every keeping rule offers in Python: its estimator, a constructor-like repr, value equality.
+template <class Rule>
+py::class_<Rule>& rule_members(py::class_<Rule>& c) {
+  return c.def_property_readonly("estimator", [](const Rule& r) { return to_string(r.estimator); })
+      .def("__repr__", [](const Rule& r) { return describe(r); })
+      .def("__eq__", [](const Rule& a, const Rule& b) { return describe(a) == describe(b); }, py::is_operator());
+}
+
+template <class Rule>
+Rule validated(Rule rule) {
+  validate(rule);
+  return rule;
+}
+
 void bind_rules(py::module_& m) {
-  py::class_<SignificanceConfig>(m, "SignificanceConfig", "The thesis' keeping rule: keep a datum when E >= theta.")
+  py::class_<SignificanceConfig> significance(m, "SignificanceConfig", "The thesis' keeping rule: keep a datum when E >= theta.");
+  significance
       .def(py::init([](double theta, double u, const std::string& criterion, bool liveness, const std::string& forget,
                        int capacity, const std::string& estimator) {
-             SignificanceConfig c{theta, u, parse_criterion(criterion), liveness, parse_forget(forget), capacity,
-                                  parse_estimator(estimator)};
-             validate(c);
-             return c;
+             return validated(SignificanceConfig{theta, u, parse_criterion(criterion), liveness, parse_forget(forget),
+                                                 capacity, parse_estimator(estimator)});
            }),
            py::kw_only(), py::arg("theta") = 1e-6, py::arg("u") = 0.5, py::arg("criterion") = "decision",
            py::arg("liveness") = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
@@ -83,42 +96,29 @@ void bind_rules(py::module_& m) {
       .def_property_readonly("criterion", [](const SignificanceConfig& c) { return to_string(c.criterion); })
       .def_readonly("liveness", &SignificanceConfig::liveness)
       .def_property_readonly("forget", [](const SignificanceConfig& c) { return to_string(c.forget); })
-      .def_readonly("capacity", &SignificanceConfig::capacity)
-      .def_property_readonly("estimator", [](const SignificanceConfig& c) { return to_string(c.estimator); })
-      .def("__repr__", [](const SignificanceConfig& c) { return describe(c); })
-      .def("__eq__", [](const SignificanceConfig& a, const SignificanceConfig& b) { return describe(a) == describe(b); },
-           py::is_operator());
+      .def_readonly("capacity", &SignificanceConfig::capacity);
+  rule_members(significance);
 
-  py::class_<KeepAll>(m, "KeepAll", "Baseline: every datum is counted (Eq. 3.4/3.5).")
-      .def(py::init([](const std::string& estimator) { return KeepAll{parse_estimator(estimator)}; }), py::kw_only(),
-           py::arg("estimator") = "mean")
-      .def_property_readonly("estimator", [](const KeepAll& r) { return to_string(r.estimator); })
-      .def("__repr__", [](const KeepAll& r) { return describe(r); })
-      .def("__eq__", [](const KeepAll& a, const KeepAll& b) { return describe(a) == describe(b); }, py::is_operator());
+  py::class_<KeepAll> keep_all(m, "KeepAll", "Baseline: every datum is counted (Eq. 3.4/3.5).");
+  keep_all.def(py::init([](const std::string& estimator) { return KeepAll{parse_estimator(estimator)}; }),
+               py::kw_only(), py::arg("estimator") = "mean");
+  rule_members(keep_all);
 
-  py::class_<Window>(m, "Window", "Baseline: the last n data are kept.")
-      .def(py::init([](int n, const std::string& estimator) {
-             Window w{n, parse_estimator(estimator)};
-             validate(w);
-             return w;
-           }),
+  py::class_<Window> window(m, "Window", "Baseline: the last n data are kept.");
+  window
+      .def(py::init([](int n, const std::string& estimator) { return validated(Window{n, parse_estimator(estimator)}); }),
            py::arg("n"), py::kw_only(), py::arg("estimator") = "mean")
-      .def_readonly("n", &Window::n)
-      .def_property_readonly("estimator", [](const Window& r) { return to_string(r.estimator); })
-      .def("__repr__", [](const Window& r) { return describe(r); })
-      .def("__eq__", [](const Window& a, const Window& b) { return describe(a) == describe(b); }, py::is_operator());
+      .def_readonly("n", &Window::n);
+  rule_members(window);
 
-  py::class_<Forgetting>(m, "Forgetting", "Baseline: counts decay by `decay` before each datum is added.")
+  py::class_<Forgetting> forgetting(m, "Forgetting", "Baseline: counts decay by `decay` before each datum is added.");
+  forgetting
       .def(py::init([](double decay, const std::string& estimator) {
-             Forgetting f{decay, parse_estimator(estimator)};
-             validate(f);
-             return f;
+             return validated(Forgetting{decay, parse_estimator(estimator)});
            }),
            py::arg("decay"), py::kw_only(), py::arg("estimator") = "mean")
-      .def_readonly("decay", &Forgetting::decay)
-      .def_property_readonly("estimator", [](const Forgetting& r) { return to_string(r.estimator); })
-      .def("__repr__", [](const Forgetting& r) { return describe(r); })
-      .def("__eq__", [](const Forgetting& a, const Forgetting& b) { return describe(a) == describe(b); }, py::is_operator());
+      .def_readonly("decay", &Forgetting::decay);
+  rule_members(forgetting);
 }
 
 void bind_store(py::module_& m) {

@@ -78,12 +78,13 @@ void bind_loop(py::module_& m) {
   py::class_<ControlLoop>(m, "ControlLoop",
                           "The fixed-rate loop: sense -> teach/learn -> infer -> act -> step (DESIGN 3).")
       .def(py::init([](World& world, const py::object& learner, Teacher& teacher, double rate_hz,
-                       const std::string& pacing, const std::string& overrun, std::size_t log_capacity) {
-             LoopConfig config{rate_hz, parse_pacing(pacing), parse_overrun(overrun), log_capacity};
+                       const std::string& pacing, const std::string& overrun, std::size_t log_capacity, double spin_us) {
+             LoopConfig config{rate_hz, parse_pacing(pacing), parse_overrun(overrun), log_capacity, spin_us};
              return std::make_unique<ControlLoop>(world, learner_ref(learner), teacher, config);
            }),
            py::arg("world"), py::arg("learner"), py::arg("teacher"), py::arg("rate_hz") = 20.0, py::kw_only(),
            py::arg("pacing") = "virtual", py::arg("overrun") = "skip", py::arg("log_capacity") = 4096,
+           py::arg("spin_us") = 200.0,
            py::keep_alive<1, 2>(), py::keep_alive<1, 3>(), py::keep_alive<1, 4>())
       .def("run_ticks",
            [](ControlLoop& loop, std::int64_t ticks) {

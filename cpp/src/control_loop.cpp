@@ -7,6 +7,10 @@
 #include <string>
 #include <thread>
 
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+
 namespace rapidadapt {
 namespace {
 
@@ -59,6 +63,7 @@ void LoopConfig::validate() const {
     throw std::invalid_argument("rate_hz = " + std::to_string(rate_hz) + " is out of range: it must be in [1, 1000]");
   }
   if (log_capacity == 0) throw std::invalid_argument("log_capacity must be at least 1 row");
+  if (!(spin_us >= 0.0 && spin_us <= 1e6)) throw std::invalid_argument("spin_us must be in [0, 1e6] microseconds");
 }
 
 ControlLoop::ControlLoop(World& world, LearnerRef learner, Teacher& teacher, LoopConfig config)
@@ -154,6 +159,9 @@ PacingReport ControlLoop::run(std::int64_t ticks, const std::function<bool()>& b
   using clock = std::chrono::steady_clock;
   const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(period_));
   lateness_us_.reserve(lateness_us_.size() + static_cast<std::size_t>(ticks));
+#ifdef __linux__
+  ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);  // wake at the requested time, not up to 50 us later
+#endif
   auto deadline = clock::now() + period;  // the first tick waits one period: a clean start
   for (std::int64_t k = 0; k < ticks; ++k) {
     pace_tick(deadline, period);
@@ -165,7 +173,10 @@ PacingReport ControlLoop::run(std::int64_t ticks, const std::function<bool()>& b
 
 void ControlLoop::pace_tick(std::chrono::steady_clock::time_point& deadline, std::chrono::steady_clock::duration period) {
   using clock = std::chrono::steady_clock;
-  std::this_thread::sleep_until(deadline);
+  const auto spin = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double, std::micro>(config_.spin_us));
+  std::this_thread::sleep_until(deadline - spin);
+  while (clock::now() < deadline) {
+  }
   const auto start = clock::now();
   lateness_us_.push_back(std::chrono::duration<double, std::micro>(start - deadline).count());
   tick();

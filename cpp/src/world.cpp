@@ -44,6 +44,22 @@ b2Body* add_walls(b2World& bw, const Arena& arena) {
   return walls;
 }
 
+// Box2D pools contacts in its block allocator and takes a new chunk (malloc) whenever the number of
+// simultaneous contacts reaches a new high, which would allocate inside a control tick. One body
+// overlapping everything, stepped for zero seconds and destroyed, grows that pool and the
+// broad-phase pair buffer past anything a run can need, before the run starts.
+void reserve_contact_pool(b2World& bw, const Arena& arena) {
+  b2BodyDef def;
+  def.type = b2_dynamicBody;
+  def.position.Set(float(0.5 * (arena.xmin + arena.xmax)), float(0.5 * (arena.ymin + arena.ymax)));
+  b2Body* everything = bw.CreateBody(&def);
+  b2PolygonShape box;
+  box.SetAsBox(float(0.5 * (arena.xmax - arena.xmin) + 1.0), float(0.5 * (arena.ymax - arena.ymin) + 1.0));
+  everything->CreateFixture(&box, 1.0f);
+  bw.Step(0.0f, 1, 1);  // creates a contact with every fixture; dt = 0 moves nothing
+  bw.DestroyBody(everything);
+}
+
 // A bullet so that it cannot tunnel through the (dynamic) wanderers either; no friction, so it
 // slides along a wall it meets at a slant instead of sticking.
 b2Body* add_robot(b2World& bw, const Pose& start, const WorldConfig& config) {
@@ -163,6 +179,7 @@ void World::reset(std::uint64_t seed) {
   physics_->walls = add_walls(bw, arena_);
   physics_->robot = add_robot(bw, arena_.start, config_);
   for (const WandererSpec& spec : arena_.wanderers) physics_->wanderers.push_back(add_wanderer(bw, spec, seed));
+  reserve_contact_pool(bw, arena_);  // before the contact counter listens: these contacts do not count
   physics_->counter.robot = physics_->robot;
   bw.SetContactListener(&physics_->counter);
   command_ = {0.0, 0.0};  // at rest until commanded

@@ -1,24 +1,11 @@
-// After compile(), queries allocate nothing: this executable counts every global operator new.
+// After compile(), queries allocate nothing: every heap allocation of this executable is counted.
 #include <doctest/doctest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "counting_allocator.hpp"
 #include "rapidadapt/belief_network.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using rapidadapt::BeliefNetwork;
 using rapidadapt::CptMatrix;
@@ -46,7 +33,7 @@ TEST_CASE("queries after compile do not allocate (general engine and fast path)"
   std::vector<double> out(6);
   double sink = 0.0;
 
-  const long before = g_allocations.load();
+  const long before = rapidadapt::test::heap_allocations;
   REQUIRE(before > 0);  // the counter does see the allocations of building the networks
   for (int i = 0; i < 100; ++i) {
     net.set_evidence(4, i % 2);
@@ -59,6 +46,6 @@ TEST_CASE("queries after compile do not allocate (general engine and fast path)"
     nb.belief_batch(query, rows.data(), 2, out.data());
     net.belief_batch(general_query, rows.data(), 3, out.data());
   }
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(rapidadapt::test::heap_allocations - before == 0);
   CHECK(sink > 0.0);
 }

@@ -1,27 +1,12 @@
-// A tick allocates nothing after start-up: every operator new in this executable is counted.
+// A tick allocates nothing after start-up: every heap allocation of this executable is counted
+// (malloc itself, so Box2D's allocations count too).
 #include <doctest/doctest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "counting_allocator.hpp"
 #include "rapidadapt/arena.hpp"
 #include "rapidadapt/control_loop.hpp"
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace rapidadapt;
 
@@ -36,16 +21,16 @@ TEST_CASE("no heap allocation inside ticks after the first ones, for every learn
     config.log_capacity = 256;
     ControlLoop policy_loop(world, &policy, teacher, config);
     policy_loop.run(400);  // warm-up: Box2D's block allocator, contact pools, first kept data
-    const long before = allocations.load();
+    const long before = rapidadapt::test::heap_allocations;
     policy_loop.run(2000);
-    const long during = allocations.load() - before;
+    const long during = rapidadapt::test::heap_allocations - before;
     CAPTURE(arena);
     CHECK(during == 0);
 
     ControlLoop preference_loop(world, &preference, teacher, config);
     preference_loop.run(400);
-    const long before_preference = allocations.load();
+    const long before_preference = rapidadapt::test::heap_allocations;
     preference_loop.run(2000);
-    CHECK(allocations.load() - before_preference == 0);
+    CHECK(rapidadapt::test::heap_allocations - before_preference == 0);
   }
 }

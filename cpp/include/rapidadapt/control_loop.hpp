@@ -38,6 +38,10 @@ struct LoopConfig {
   Pacing pacing = Pacing::virtual_time;
   Overrun overrun = Overrun::skip;
   std::size_t log_capacity = 4096;  // rows of the tick log's ring buffer
+  // Realtime: sleep_until this long before each deadline, then spin to it. The kernel wakes a
+  // sleeper tens to hundreds of microseconds late; the spin takes that out (cost: spin_us of CPU
+  // per tick, 0.4 % of a core at 20 Hz with the default). 0 = sleep only.
+  double spin_us = 200.0;
   void validate() const;            // throws std::invalid_argument
 };
 

@@ -1,0 +1,111 @@
+"""Full control ticks (world + learning + inference + log) and realtime pacing (issue 7, items 4-5).
+
+Ticks: the policy_static scenario (avoid -> approach, 8 ray casts, 3 physics sub-steps, a policy
+learner with 9 evidence stores) run by rapidadapt-run, by ControlLoop.run from Python, and by the
+plain Python loop a user would write without our loop (same world, teacher and learner calls).
+Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick)."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from protocol import parse_args, row, write_rows  # noqa: E402
+
+import rapidadapt as ra  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def executable() -> str:
+    for c in (Path(sys.executable).parent / "rapidadapt-run", os.environ.get("RAPIDADAPT_RUN"),
+              shutil.which("rapidadapt-run"), ROOT / "build" / "dev" / "rapidadapt-run"):
+        if c and Path(c).is_file() and os.access(c, os.X_OK):
+            return str(c)
+    raise SystemExit("rapidadapt-run not found (pip install . puts it beside python; or set RAPIDADAPT_RUN)")
+
+
+def run_exe(*args) -> dict:
+    out = subprocess.run([executable(), *map(str, args), "--json"], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def exe_us_per_tick(seconds: float) -> float:
+    summary = run_exe("policy_static", "--duration", seconds)
+    return 1e6 * summary["wall_s"] / summary["ticks"]
+
+
+def loop_us_per_tick(seconds: float) -> float:
+    loop = ra.scenario("policy_static", duration_s=seconds)
+    start = time.perf_counter()
+    log = loop.run(seconds, progress=False)
+    return 1e6 * (time.perf_counter() - start) / log["time"].size
+
+
+def plain_python_us_per_tick(seconds: float) -> float:
+    """The same tick written in Python over our World, teacher and learner (no ControlLoop)."""
+    world = ra.World("static_obstacle", seed=1, config=ra.WorldConfig(speed=0.3, turn_rate_deg=45))
+    teacher = ra.PolicyTeacher([(0, "avoid"), (1200, "approach")], seed=1)
+    learner = ra.PolicyLearner(3, [2] * 8)
+    ticks = int(round(seconds * 20))
+    start = time.perf_counter()
+    for _ in range(ticks):
+        states = world.states()
+        command = teacher.command(world.time, world)
+        if command is not None:
+            learner.observe(states, command)
+        belief = learner.posterior(states)
+        world.apply(command if command is not None else int(belief.argmax()))
+        world.advance(0.05)
+        if teacher.episode_over(world.time, world):
+            world.restart()
+    return 1e6 * (time.perf_counter() - start) / ticks
+
+
+def tick_rows(quick: bool) -> list[dict]:
+    seconds, blocks = (30.0, 3) if quick else (600.0, 7)
+    exe, loop, plain = [], [], []
+    for _ in range(blocks):
+        exe.append(exe_us_per_tick(seconds))
+        loop.append(loop_us_per_tick(seconds))
+        plain.append(plain_python_us_per_tick(seconds / 10))  # ~100x slower: fewer ticks per block
+    ratios = sorted(p / e for p, e in zip(plain, exe))
+    exe_median = sorted(exe)[len(exe) // 2]
+    name = "full control tick, policy_static (world + learning + inference + log)"
+    return [
+        row(name, "rapidadapt-run (C++)", "us", exe, ratio_to_ours=1.0, target="<= 5 us (>= 200,000 ticks/s)",
+            meets_target=exe_median <= 5.0, note=f"{1e6 / exe_median:,.0f} ticks/s"),
+        row(name, "ControlLoop.run from Python", "us", loop,
+            ratio_to_ours=sorted(l / e for l, e in zip(loop, exe))[len(exe) // 2]),
+        row(name, "plain Python loop over World/teacher/learner", "us", plain, ratio_to_ours=ratios[len(ratios) // 2],
+            note="what a user writes without ControlLoop; ratio pair by pair"),
+    ]
+
+
+def lateness_rows(quick: bool) -> list[dict]:
+    rows = []
+    duration = 1.0 if quick else 60.0
+    for rate in (20, 200):
+        summary = run_exe("policy_static", "--pacing", "realtime", "--rate", rate, "--duration", duration)
+        late = summary["lateness_us"]
+        name = f"realtime lateness at {rate} Hz over {duration:g} s"
+        rows.append(row(name, "p50", "us", [late["p50"]]))
+        rows.append(row(name, "p99", "us", [late["p99"]], target="<= 100 us", meets_target=late["p99"] <= 100.0,
+                        note=f"{late['overruns']} overruns, {summary['ticks']} ticks"))
+        rows.append(row(name, "max", "us", [late["max"]]))
+    return rows
+
+
+def main() -> int:
+    args = parse_args(__doc__.splitlines()[0])
+    write_rows(tick_rows(args.quick) + lateness_rows(args.quick), args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
