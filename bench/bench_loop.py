@@ -37,7 +37,7 @@ def run_exe(*args) -> dict:
 
 def exe_us_per_tick(seconds: float) -> float:
     summary = run_exe("policy_static", "--duration", seconds)
-    return 1e6 * summary["wall_s"] / summary["ticks"]
+    return 1e6 * summary["wall_s"] / summary["executed_ticks"]
 
 
 def loop_us_per_tick(seconds: float) -> float:

@@ -36,6 +36,7 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   d["states"] = gather(log.states);
   d["command"] = gather(log.command);
   d["intended"] = gather(log.intended);
+  d["alternative"] = gather(log.alternative);
   d["teaching"] = gather(log.teaching.matrix());
   d["prior_kept"] = gather(log.prior_kept.matrix());
   d["prior_change"] = gather(log.prior_change);

@@ -328,7 +328,9 @@ void bind_teachers(py::module_& m) {
       .def_property_readonly("duty_on", &Teacher::duty_on)
       .def_property_readonly("steps", &Teacher::steps)
       .def_property_readonly("last_decision", &Teacher::last_decision,
-                             "What the policy wanted at the last command(), teaching or not (-1: none).");
+                             "What the policy wanted at the last command(), teaching or not (-1: none).")
+      .def_property_readonly("last_alternative", &Teacher::last_alternative,
+                             "What the previous policy would have wanted then (-1: none).");
 
   py::class_<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
       .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed) {

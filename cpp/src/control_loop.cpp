@@ -111,6 +111,7 @@ void ControlLoop::tick() {
   if (teacher_.episode_over(world_.time(), world_)) world_.restart();
   log_.command[row] = command ? *command : -1;
   log_.intended[row] = teacher_.last_decision();
+  log_.alternative[row] = teacher_.last_alternative();
   log_.teaching[row] = command.has_value();
   log_.action[row] = action;
   log_.collisions[row] = world_.collisions();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace rapidadapt {
 namespace {
@@ -46,30 +47,29 @@ long settle_ticks(const Eigen::Ref<const Eigen::Array<bool, Eigen::Dynamic, 1>>&
 }
 
 long policy_adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& predicted,
-                             const Eigen::Ref<const Eigen::VectorXi>& intended, long begin, long end, long window,
+                             const Eigen::Ref<const Eigen::VectorXi>& intended,
+                             const Eigen::Ref<const Eigen::VectorXi>& alternative, long begin, long end, long window,
                              double level) {
-  if (predicted.size() != intended.size()) {
-    throw std::invalid_argument("predicted and intended must have the same length; got " +
-                                std::to_string(predicted.size()) + " and " + std::to_string(intended.size()));
+  if (predicted.size() != intended.size() || alternative.size() != intended.size()) {
+    throw std::invalid_argument("predicted, intended and alternative must have the same length");
   }
   check_period(begin, end, predicted.size());
   if (window < 1) throw std::invalid_argument("window must be >= 1 tick");
   if (!(level > 0.0 && level <= 1.0)) throw std::invalid_argument("level must be in (0, 1]");
-  // Walk back from the end: the earliest window end from which every window meets the level.
-  long adapted_from = end;  // tick index where the final run of good windows starts
-  for (long last = end - 1; last >= begin; --last) {
-    const long first = std::max(begin, last - window + 1);
-    long agree = 0, counted = 0;
-    for (long i = first; i <= last; ++i) {
-      if (intended[i] < 0) continue;
-      ++counted;
-      agree += predicted[i] == intended[i];
-    }
-    const bool good = counted > 0 && static_cast<double>(agree) >= level * static_cast<double>(counted);
-    if (!good) break;
+  std::vector<long> informative;
+  for (long i = begin; i < end; ++i) {
+    if (intended[i] >= 0 && intended[i] != alternative[i]) informative.push_back(i);
+  }
+  const auto n = static_cast<long>(informative.size());
+  long adapted_from = -1;  // index into `informative` where the final run of good windows starts
+  for (long last = n - 1; last >= 0; --last) {
+    const long first = std::max(0L, last - window + 1);
+    long agree = 0;
+    for (long k = first; k <= last; ++k) agree += predicted[informative[k]] == intended[informative[k]];
+    if (static_cast<double>(agree) < level * static_cast<double>(last - first + 1)) break;
     adapted_from = first;
   }
-  return adapted_from == end ? -1 : adapted_from - begin + 1;
+  return adapted_from < 0 ? -1 : informative[adapted_from] - begin + 1;
 }
 
 double rapidness(double switch_interval, double adaptation_time) {

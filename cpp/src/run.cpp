@@ -17,7 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kPolicyWindowS = 2.0;  // trailing window for the policy agreement measure
+constexpr long kPolicyWindow = 20;  // informative ticks in the trailing window of the policy measure
 
 // Per-tick behavior columns as compact text: one character per tick, '0' + (value + 1).
 std::string encode(const std::vector<int>& v) {
@@ -65,7 +65,7 @@ std::vector<SwitchPoint> switch_points(const ScenarioSpec& spec) {
 
 Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
   const auto n = static_cast<std::size_t>(spec.ticks());
-  for (auto* v : {&actions_, &predicted_, &intended_, &prior_choice_}) v->reserve(n);
+  for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_}) v->reserve(n);
 }
 
 void Run::resume(const std::string& checkpoint_path) {
@@ -90,8 +90,10 @@ void Run::resume(const std::string& checkpoint_path) {
   const std::vector<int> actions = decode(j.at("actions").get<std::string>(), behaviors, origin);
   std::vector<int> predicted = decode(j.at("predicted").get<std::string>(), behaviors, origin);
   std::vector<int> intended = decode(j.at("intended").get<std::string>(), behaviors, origin);
+  std::vector<int> alternative = decode(j.at("alternative").get<std::string>(), behaviors, origin);
   std::vector<int> prior_choice = decode(j.at("prior_choice").get<std::string>(), behaviors, origin);
-  if (predicted.size() != actions.size() || intended.size() != actions.size() || prior_choice.size() != actions.size()) {
+  if (predicted.size() != actions.size() || intended.size() != actions.size() || alternative.size() != actions.size() ||
+      prior_choice.size() != actions.size()) {
     throw CheckpointError(origin + ": the recorded columns differ in length");
   }
   Learner learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
@@ -108,6 +110,7 @@ void Run::resume(const std::string& checkpoint_path) {
   actions_ = actions;
   predicted_ = std::move(predicted);
   intended_ = std::move(intended);
+  alternative_ = std::move(alternative);
   prior_choice_ = std::move(prior_choice);
   taught_ = j.at("taught").get<std::int64_t>();
   scenario_.replace_learner(std::move(learner));
@@ -120,6 +123,7 @@ void Run::drain(std::FILE* csv) {
     actions_.push_back(log.action[r]);
     predicted_.push_back(log.predicted[r]);
     intended_.push_back(log.intended[r]);
+    alternative_.push_back(log.alternative[r]);
     Eigen::Index best;
     log.prior.row(r).maxCoeff(&best);
     prior_choice_.push_back(static_cast<int>(best));
@@ -151,6 +155,7 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
                                  : 0;
   const std::size_t drain_at = loop.log().capacity() / 2;
   std::int64_t since_checkpoint = 0;
+  const std::int64_t before = ticks_done() + static_cast<std::int64_t>(loop.log().size());
   const auto start = std::chrono::steady_clock::now();
   // Between ticks (never inside one): drain the log, write periodic checkpoints, honour a stop.
   loop.run(remaining, [&] {
@@ -164,6 +169,7 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
   });
   drain(csv);
   wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  executed_ += ticks_done() - before;
   if (csv && std::fclose(csv) != 0) throw FileError("cannot close the log '" + options.log_path + "'");
   if (!options.checkpoint_path.empty()) save_checkpoint(options.checkpoint_path);
 }
@@ -176,6 +182,7 @@ void Run::save_checkpoint(const std::string& path) const {
                         {"actions", encode(actions_)},
                         {"predicted", encode(predicted_)},
                         {"intended", encode(intended_)},
+                        {"alternative", encode(alternative_)},
                         {"prior_choice", encode(prior_choice_)},
                         {"model", model}};
   write_file_atomically(path, seal_document("Run", payload.dump()));
@@ -186,8 +193,8 @@ long Run::adaptation_ticks_for(std::size_t s, long begin, long end) const {
   const Eigen::Map<const Eigen::VectorXi> predicted(predicted_.data(), static_cast<Eigen::Index>(predicted_.size()));
   if (scenario_.spec().teacher.kind == "policy") {
     const Eigen::Map<const Eigen::VectorXi> intended(intended_.data(), static_cast<Eigen::Index>(intended_.size()));
-    const long window = std::max(1L, std::lround(kPolicyWindowS * scenario_.spec().rate_hz));
-    return policy_adaptation_ticks(predicted, intended, begin, end, window);
+    const Eigen::Map<const Eigen::VectorXi> alternative(alternative_.data(), static_cast<Eigen::Index>(alternative_.size()));
+    return policy_adaptation_ticks(predicted, intended, alternative, begin, end, kPolicyWindow);
   }
   const Eigen::Map<const Eigen::VectorXi> choice(prior_choice_.data(), static_cast<Eigen::Index>(prior_choice_.size()));
   return rapidadapt::adaptation_ticks(choice, begin, end, points[s].label);
@@ -198,6 +205,7 @@ RunSummary Run::summary() const {
   const Scenario& sc = scenario_;
   r.scenario = sc.spec().name;
   r.ticks = ticks_done();
+  r.executed = executed_;
   r.simulated_s = sc.world().time();
   r.wall_s = wall_s_;
   r.taught = taught_;
@@ -233,7 +241,7 @@ std::string RunSummary::to_json() const {
                              {"rapidness", s.rapidness}});
   }
   json j = {{"scenario", scenario},   {"ticks", ticks},           {"simulated_s", simulated_s},
-            {"wall_s", wall_s},       {"ticks_per_s", wall_s > 0 ? ticks / wall_s : 0.0},
+            {"wall_s", wall_s},       {"executed_ticks", executed}, {"ticks_per_s", wall_s > 0 ? executed / wall_s : 0.0},
             {"taught_ticks", taught}, {"collisions", collisions}, {"stored", stored},
             {"switches", switches_json}};
   if (realtime) {
@@ -247,8 +255,8 @@ std::string RunSummary::to_text() const {
   std::ostringstream s;
   s.setf(std::ios::fixed);
   s.precision(2);
-  s << scenario << ": " << ticks << " ticks, " << simulated_s << " s simulated in " << wall_s * 1e3 << " ms ("
-    << (wall_s > 0 ? ticks / wall_s : 0.0) << " ticks/s); taught " << taught << " ticks; " << collisions
+  s << scenario << ": " << ticks << " ticks, " << simulated_s << " s simulated; " << executed << " ticks run here in "
+    << wall_s * 1e3 << " ms (" << (wall_s > 0 ? executed / wall_s : 0.0) << " ticks/s); taught " << taught << " ticks; " << collisions
     << " collisions; " << stored << " data kept\n";
   for (const SwitchSummary& w : switches) {
     s << "  switch at " << w.time_s << " s to " << w.to << ": adaptation ";

@@ -12,6 +12,7 @@ std::optional<int> Teacher::command(double t, const World& world) {
   ++steps_;
   std::optional<int> b = decide(t, world);
   last_decision_ = b ? *b : -1;
+  last_alternative_ = alternative(t, world);
   if (!b || !teaching(t)) return std::nullopt;
   const int n = world.behavior_count();
   if (error_rate_ > 0 && n > 1 && rng_.uniform() < error_rate_) {
@@ -162,6 +163,15 @@ int PolicyTeacher::act(Policy policy, const World& world, double near, double fr
 
 std::optional<int> PolicyTeacher::decide(double /*t*/, const World& world) {
   return act(policy(steps() - 1), world, near_, front_cone_deg_);
+}
+
+int PolicyTeacher::alternative(double /*t*/, const World& world) {
+  const std::int64_t step = steps() - 1;
+  const Policy now = policy(step);
+  for (auto it = schedule_.rbegin(); it != schedule_.rend(); ++it) {  // the last different policy before now
+    if (it->first <= step && it->second != now) return act(it->second, world, near_, front_cone_deg_);
+  }
+  return -1;
 }
 
 // ---------------------------------------------------------------- FunctionTeacher

@@ -15,6 +15,7 @@ TickLog::TickLog(std::size_t capacity, int sensors, int behaviors) {
   states.resize(n, sensors);
   command.resize(n);
   intended.resize(n);
+  alternative.resize(n);
   teaching.resize(n);
   prior_kept.resize(n);
   prior_change.resize(n);
@@ -41,7 +42,7 @@ std::string TickLog::csv_header() const {
   std::string h = "time,x,y,theta";
   for (Eigen::Index i = 0; i < ranges.cols(); ++i) h += ",range" + std::to_string(i);
   for (Eigen::Index i = 0; i < states.cols(); ++i) h += ",state" + std::to_string(i);
-  h += ",command,intended,teaching,prior_kept,prior_change";
+  h += ",command,intended,alternative,teaching,prior_kept,prior_change";
   for (Eigen::Index i = 0; i < kept.cols(); ++i) h += ",kept" + std::to_string(i);
   for (Eigen::Index i = 0; i < change.cols(); ++i) h += ",change" + std::to_string(i);
   for (Eigen::Index b = 0; b < prior.cols(); ++b) h += ",prior" + std::to_string(b);
@@ -66,6 +67,7 @@ void TickLog::append_csv_row(std::size_t k, std::string& out) const {
   for (Eigen::Index c = 0; c < states.cols(); ++c) out += ',', put(out, static_cast<long long>(states(r, c)));
   out += ',', put(out, static_cast<long long>(command[r]));
   out += ',', put(out, static_cast<long long>(intended[r]));
+  out += ',', put(out, static_cast<long long>(alternative[r]));
   out += ',', put(out, static_cast<long long>(teaching[r]));
   out += ',', put(out, static_cast<long long>(prior_kept[r]));
   out += ',', put(out, prior_change[r]);

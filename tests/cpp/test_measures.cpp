@@ -24,3 +24,18 @@ TEST_CASE("adaptation counts ticks from the switch until the choice is the new l
   CHECK_THROWS_AS(adaptation_ticks(choice, 5, 11, 1), std::invalid_argument);
   CHECK_THROWS_AS(rapidness(0.0, 1.0), std::invalid_argument);
 }
+
+TEST_CASE("policy adaptation counts only the ticks where the new and the old policy disagree") {
+  // 0 forward everywhere but near obstacles; the new policy turns left (1) there, the old right (2).
+  Eigen::VectorXi intended(12), alternative(12), predicted(12);
+  intended << 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1;
+  alternative << 0, 2, 0, 2, 0, 2, 0, 2, 0, 2, 0, 2;
+  predicted << 0, 2, 0, 2, 0, 1, 0, 2, 0, 1, 0, 1;  // a false start at 5, for good from 9
+  CHECK(policy_adaptation_ticks(predicted, intended, alternative, 0, 12, 1, 1.0) == 10);
+  // Over windows of 3 informative ticks at 2/3 agreement it counts from the window starting at 5.
+  CHECK(policy_adaptation_ticks(predicted, intended, alternative, 0, 12, 3, 0.66) == 6);
+  Eigen::VectorXi wrong = Eigen::VectorXi::Constant(12, 2);
+  CHECK(policy_adaptation_ticks(wrong, intended, alternative, 0, 12, 3, 0.95) == -1);
+  CHECK(policy_adaptation_ticks(predicted, intended, intended, 0, 12, 3, 0.95) == -1);  // nothing informative
+  CHECK_THROWS_AS(policy_adaptation_ticks(predicted, intended, alternative, 0, 12, 0, 0.95), std::invalid_argument);
+}

@@ -14,12 +14,15 @@ long ticks_to_reach(const Eigen::Ref<const Eigen::VectorXd>& probability, long b
 // Settling: ticks until the last datum of `label` that was kept within the period (+1).
 long settle_ticks(const Eigen::Ref<const Eigen::Array<bool, Eigen::Dynamic, 1>>& kept,
                   const Eigen::Ref<const Eigen::VectorXi>& taught, long begin, long end, int label);
-// Policy adaptation: the robot's choice for the visited states (predicted) agrees with what the
-// new policy wants (intended; -1 = no opinion, skipped) in at least `level` of every trailing
-// window of `window` ticks from tick i to the end of the period; returns i - begin + 1, or -1.
+// Policy adaptation, on the informative ticks only: those where the new policy (intended) and the
+// previous one (alternative) want different behaviors, so the robot's choice (predicted) shows
+// which one it follows. Adapted from the first informative tick of a trailing window of `window`
+// informative ticks in which predicted == intended at least `level` of the time, every such window
+// after it agreeing too. Returns (that tick - begin + 1), or -1 (no informative tick, or never).
 long policy_adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& predicted,
-                             const Eigen::Ref<const Eigen::VectorXi>& intended, long begin, long end, long window,
-                             double level = 0.95);
+                             const Eigen::Ref<const Eigen::VectorXi>& intended,
+                             const Eigen::Ref<const Eigen::VectorXi>& alternative, long begin, long end,
+                             long window = 20, double level = 0.95);
 // Rapidness: the time between the user's changes over the adaptation time (infinite adaptation
 // time gives 0: no adaptation at all).
 double rapidness(double switch_interval, double adaptation_time);

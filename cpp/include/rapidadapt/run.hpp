@@ -24,7 +24,8 @@ struct SwitchSummary {
 
 struct RunSummary {
   std::string scenario;
-  std::int64_t ticks = 0;
+  std::int64_t ticks = 0;     // all ticks of the run, replayed ones included
+  std::int64_t executed = 0;  // ticks this process ran (wall_s and ticks/s refer to these)
   double simulated_s = 0.0, wall_s = 0.0;
   std::int64_t taught = 0, collisions = 0;
   double stored = 0.0;  // data kept by the learner's stores at the end
@@ -60,8 +61,8 @@ class Run {
   long adaptation_ticks_for(std::size_t switch_index, long begin, long end) const;
 
   Scenario scenario_;
-  std::vector<int> actions_, predicted_, intended_, prior_choice_;
-  std::int64_t taught_ = 0;
+  std::vector<int> actions_, predicted_, intended_, alternative_, prior_choice_;
+  std::int64_t taught_ = 0, executed_ = 0;
   double wall_s_ = 0.0;
   std::string csv_buffer_;
 };

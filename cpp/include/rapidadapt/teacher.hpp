@@ -38,18 +38,25 @@ class Teacher {
   // What the user wanted at the last command(), teaching or not and before any error: the
   // policy's own answer for the visited state (-1: none). Measures of policy adaptation use it.
   int last_decision() const { return last_decision_; }
+  // What the user's previous preference or policy would have wanted at the last command() (-1:
+  // none, or a teacher that does not say). Where it differs from last_decision(), the state tells
+  // which of the two the robot follows: the measure of policy adaptation counts only those.
+  int last_alternative() const { return last_alternative_; }
 
  protected:
   explicit Teacher(std::uint64_t seed = 0) : rng_(seed) {}
   // What the user wants now (called on every command(), teaching or not, so a scripted teacher
   // keeps track of the route). Return nothing to demonstrate nothing.
   virtual std::optional<int> decide(double t, const World& world) = 0;
+  // The previous preference's or policy's answer for the current state; -1 if there is none.
+  virtual int alternative(double /*t*/, const World& /*world*/) { return -1; }
 
  private:
   Rng rng_;
   double duty_period_ = 0.0, duty_on_ = 0.0, error_rate_ = 0.0;
   std::int64_t steps_ = 0;
   int last_decision_ = -1;
+  int last_alternative_ = -1;
 };
 
 // Drives along the arena's route: holds its heading, takes every forced turn (regions of kind
@@ -104,6 +111,7 @@ class PolicyTeacher : public Teacher {
 
  protected:
   std::optional<int> decide(double t, const World& world) override;
+  int alternative(double t, const World& world) override;
 
  private:
   Schedule schedule_;

@@ -37,6 +37,7 @@ struct TickLog {
   RowMatrixXi states;                    // the discretized ranges
   Eigen::VectorXi command;               // the teacher's behavior, -1 when not teaching
   Eigen::VectorXi intended;              // what the teacher's policy wants, teaching or not (-1: none)
+  Eigen::VectorXi alternative;           // what the previous policy would want here (-1: none)
   Eigen::Array<bool, Eigen::Dynamic, 1> teaching;
   Eigen::Array<bool, Eigen::Dynamic, 1> prior_kept;
   Eigen::VectorXd prior_change;          // E of the prior store (NaN when not teaching)
