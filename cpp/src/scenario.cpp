@@ -177,7 +177,7 @@ ScenarioSpec find_scenario(const std::string& name_or_path) {
   return parse_scenario(text.str(), "file '" + name_or_path + "'");
 }
 
-Scenario::Scenario(const ScenarioSpec& spec, LoopConfig loop_overrides, bool override_loop) : spec_(spec) {
+Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   world_ = std::make_unique<World>(find_arena(spec_.arena), spec_.world, spec_.seed);
   const TeacherSpec& t = spec_.teacher;
   if (t.kind == "policy") {
@@ -193,7 +193,7 @@ Scenario::Scenario(const ScenarioSpec& spec, LoopConfig loop_overrides, bool ove
   } else {
     learner_ = std::make_unique<std::variant<PreferenceLearner, PolicyLearner>>(PreferenceLearner(spec_.behaviors, spec_.rule));
   }
-  build_loop(override_loop ? loop_overrides : LoopConfig{spec_.rate_hz, spec_.pacing, spec_.overrun, 4096});
+  build_loop(LoopConfig{spec_.rate_hz, spec_.pacing, spec_.overrun, 4096});
 }
 
 void Scenario::build_loop(const LoopConfig& config) {

@@ -57,7 +57,7 @@ const std::vector<std::string>& builtin_scenario_names();
 
 class Scenario {
  public:
-  explicit Scenario(const ScenarioSpec& spec, LoopConfig loop_overrides = {}, bool override_loop = false);
+  explicit Scenario(const ScenarioSpec& spec);
   Scenario(const Scenario&) = delete;
   Scenario& operator=(const Scenario&) = delete;
 
