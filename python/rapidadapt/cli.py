@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from . import signal_experiment
@@ -46,6 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as error:
         print(f"rapidadapt: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `rapidadapt | head`: the reader is gone, which is not an error
+        sys.stdout = open(os.devnull, "w")
+        return 0
 
 
 if __name__ == "__main__":

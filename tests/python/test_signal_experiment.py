@@ -51,3 +51,11 @@ def test_cli_bad_values_exit_2_with_a_message(capsys):
     assert "0 < theta < 1" in capsys.readouterr().err
     proc = subprocess.run([sys.executable, "-m", "rapidadapt", "signal", "--bogus"], capture_output=True, text=True)
     assert proc.returncode == 2 and "unrecognized arguments: --bogus" in proc.stderr
+
+
+def test_cli_exits_quietly_when_its_reader_goes_away(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "rapidadapt", "signal", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # like `rapidadapt | head -0`
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0 and "Traceback" not in err
