@@ -50,16 +50,14 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   return d;
 }
 
-// A scenario by name or file, with the overrides a Python caller gave.
+// A scenario by name or file, with the keyword overrides a Python caller gave (None: keep).
 ScenarioSpec resolved_spec(const std::string& name_or_path, const py::object& seed, const py::object& duration_s,
                            const py::object& rate_hz) {
-  ScenarioSpec spec = find_scenario(name_or_path);
-  if (!seed.is_none()) spec.seed = seed.cast<std::uint64_t>();
-  if (!duration_s.is_none()) spec.duration_s = duration_s.cast<double>();
-  if (!rate_hz.is_none()) spec.rate_hz = rate_hz.cast<double>();
-  if (!(spec.duration_s >= 0)) throw py::value_error("duration_s must be >= 0");
-  LoopConfig{spec.rate_hz, spec.pacing, spec.overrun, 1}.validate();
-  return spec;
+  ScenarioOverrides o;
+  if (!seed.is_none()) o.seed = seed.cast<std::uint64_t>();
+  if (!duration_s.is_none()) o.duration_s = duration_s.cast<double>();
+  if (!rate_hz.is_none()) o.rate_hz = rate_hz.cast<double>();
+  return find_scenario(name_or_path, o);
 }
 
 py::dict report_dict(const PacingReport& r) {

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -43,9 +42,8 @@ const char* const kHelp =
 
 struct Options {
   std::string scenario, log, checkpoint, resume;
-  double duration = -1, rate = -1, checkpoint_every = 0;
-  long long seed = -1;
-  std::string pacing, overrun;
+  rapidadapt::ScenarioOverrides overrides;
+  double checkpoint_every = 0;
   bool json = false, print_scenario = false;
 };
 
@@ -57,6 +55,13 @@ double number(const std::string& option, const std::string& text) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0') throw UsageError(option + " expects a number; got '" + text + "'");
+  return v;
+}
+
+std::uint64_t seed_number(const std::string& option, const std::string& text) {
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+  if (text.empty() || text[0] == '-' || *end != '\0') throw UsageError(option + " expects a whole number >= 0; got '" + text + "'");
   return v;
 }
 
@@ -76,11 +81,11 @@ Options parse(int argc, char** argv, bool& done) {
       return o;
     }
     if (a == "--scenario") o.scenario = value(i);
-    else if (a == "--duration") o.duration = number(a, value(i));
-    else if (a == "--rate") o.rate = number(a, value(i));
-    else if (a == "--pacing") o.pacing = value(i);
-    else if (a == "--overrun") o.overrun = value(i);
-    else if (a == "--seed") o.seed = static_cast<long long>(number(a, value(i)));
+    else if (a == "--duration") o.overrides.duration_s = number(a, value(i));
+    else if (a == "--rate") o.overrides.rate_hz = number(a, value(i));
+    else if (a == "--pacing") o.overrides.pacing = rapidadapt::parse_pacing(value(i));
+    else if (a == "--overrun") o.overrides.overrun = rapidadapt::parse_overrun(value(i));
+    else if (a == "--seed") o.overrides.seed = seed_number(a, value(i));
     else if (a == "--log") o.log = value(i);
     else if (a == "--checkpoint") o.checkpoint = value(i);
     else if (a == "--checkpoint-every") o.checkpoint_every = number(a, value(i));
@@ -91,22 +96,10 @@ Options parse(int argc, char** argv, bool& done) {
     else throw UsageError("unknown option '" + a + "'");
   }
   if (o.scenario.empty()) throw UsageError("no scenario given (a built-in name from --list, or a JSON file)");
-  if (o.duration != -1 && !(o.duration >= 0)) throw UsageError("--duration must be >= 0 seconds");
-  if (o.seed < -1) throw UsageError("--seed must be >= 0");
+  if (o.overrides.duration_s && !(*o.overrides.duration_s >= 0)) throw UsageError("--duration must be >= 0 seconds");
   if (o.checkpoint_every < 0) throw UsageError("--checkpoint-every must be >= 0 seconds");
   if (o.checkpoint_every > 0 && o.checkpoint.empty()) throw UsageError("--checkpoint-every needs --checkpoint PATH");
   return o;
-}
-
-rapidadapt::ScenarioSpec resolve(const Options& o) {
-  rapidadapt::ScenarioSpec spec = rapidadapt::find_scenario(o.scenario);
-  if (o.duration >= 0) spec.duration_s = o.duration;
-  if (o.rate > 0 || o.rate == 0) spec.rate_hz = o.rate;
-  if (!o.pacing.empty()) spec.pacing = rapidadapt::parse_pacing(o.pacing);
-  if (!o.overrun.empty()) spec.overrun = rapidadapt::parse_overrun(o.overrun);
-  if (o.seed >= 0) spec.seed = static_cast<std::uint64_t>(o.seed);
-  rapidadapt::LoopConfig{spec.rate_hz, spec.pacing, spec.overrun, 1}.validate();
-  return spec;
 }
 
 }  // namespace
@@ -118,7 +111,7 @@ int main(int argc, char** argv) {
     bool done = false;
     options = parse(argc, argv, done);
     if (done) return 0;
-    spec = resolve(options);
+    spec = rapidadapt::find_scenario(options.scenario, options.overrides);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rapidadapt-run: %s\n(see rapidadapt-run --help)\n", e.what());
     return 2;

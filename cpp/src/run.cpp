@@ -188,8 +188,7 @@ void Run::save_checkpoint(const std::string& path) const {
   write_file_atomically(path, seal_document("Run", payload.dump()));
 }
 
-long Run::adaptation_ticks_for(std::size_t s, long begin, long end) const {
-  const auto points = switch_points(scenario_.spec());
+long Run::adaptation_ticks_for(int label, long begin, long end) const {
   const Eigen::Map<const Eigen::VectorXi> predicted(predicted_.data(), static_cast<Eigen::Index>(predicted_.size()));
   if (scenario_.spec().teacher.kind == "policy") {
     const Eigen::Map<const Eigen::VectorXi> intended(intended_.data(), static_cast<Eigen::Index>(intended_.size()));
@@ -197,7 +196,7 @@ long Run::adaptation_ticks_for(std::size_t s, long begin, long end) const {
     return policy_adaptation_ticks(predicted, intended, alternative, begin, end, kPolicyWindow);
   }
   const Eigen::Map<const Eigen::VectorXi> choice(prior_choice_.data(), static_cast<Eigen::Index>(prior_choice_.size()));
-  return rapidadapt::adaptation_ticks(choice, begin, end, points[s].label);
+  return rapidadapt::adaptation_ticks(choice, begin, end, label);
 }
 
 RunSummary Run::summary() const {
@@ -222,7 +221,7 @@ RunSummary Run::summary() const {
     const long begin = points[s].tick;
     const long end = std::min<long>(s + 1 < points.size() ? points[s + 1].tick : static_cast<long>(r.ticks), r.ticks);
     if (begin >= end) continue;  // not reached (the run stopped early)
-    const long ticks = adaptation_ticks_for(s, begin, end);
+    const long ticks = adaptation_ticks_for(points[s].label, begin, end);
     SwitchSummary w;
     w.time_s = begin / rate;
     w.to = points[s].name;

@@ -177,6 +177,20 @@ ScenarioSpec find_scenario(const std::string& name_or_path) {
   return parse_scenario(text.str(), "file '" + name_or_path + "'");
 }
 
+ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& o) {
+  ScenarioSpec spec = find_scenario(name_or_path);
+  if (o.seed) spec.seed = *o.seed;
+  if (o.duration_s) spec.duration_s = *o.duration_s;
+  if (o.rate_hz) spec.rate_hz = *o.rate_hz;
+  if (o.pacing) spec.pacing = *o.pacing;
+  if (o.overrun) spec.overrun = *o.overrun;
+  if (!(spec.duration_s >= 0.0 && std::isfinite(spec.duration_s))) {
+    throw std::invalid_argument("duration_s = " + std::to_string(spec.duration_s) + " is not allowed: it must be >= 0");
+  }
+  LoopConfig{spec.rate_hz, spec.pacing, spec.overrun, 1}.validate();
+  return spec;
+}
+
 Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   world_ = std::make_unique<World>(find_arena(spec_.arena), spec_.world, spec_.seed);
   const TeacherSpec& t = spec_.teacher;

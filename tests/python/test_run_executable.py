@@ -100,6 +100,8 @@ def test_sigkill_during_checkpoint_writes_leaves_a_loadable_checkpoint(run_exe, 
     (["policy_static", "--rate"], "--rate expects a value"),
     (["policy_static", "--rate", "fast"], "--rate expects a number; got 'fast'"),
     (["policy_static", "--rate", "5000"], "[1, 1000]"),
+    (["policy_static", "--rate", "-5"], "[1, 1000]"),  # once silently ignored (a -1 "unset" sentinel)
+    (["policy_static", "--seed", "-2"], "--seed expects a whole number >= 0"),
     (["policy_static", "--pacing", "warp"], "'virtual', 'realtime'"),
     (["policy_static", "--duration", "-3"], "--duration must be >= 0"),
     (["no_such_scenario"], "neither a built-in scenario"),

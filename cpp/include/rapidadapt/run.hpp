@@ -58,7 +58,7 @@ class Run {
 
  private:
   void drain(std::FILE* csv);
-  long adaptation_ticks_for(std::size_t switch_index, long begin, long end) const;
+  long adaptation_ticks_for(int label, long begin, long end) const;  // label: the preference (unused for policies)
 
   Scenario scenario_;
   std::vector<int> actions_, predicted_, intended_, alternative_, prior_choice_;

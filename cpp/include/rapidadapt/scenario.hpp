@@ -13,6 +13,7 @@
 //           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600, ... },
 //   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } } }
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -54,6 +55,17 @@ ScenarioSpec parse_scenario(const std::string& json_text, const std::string& sou
 // A built-in name (see builtin_scenario_names) or a path to a JSON file.
 ScenarioSpec find_scenario(const std::string& name_or_path);
 const std::vector<std::string>& builtin_scenario_names();
+
+// What a caller may change on a scenario without editing it (command-line options, Python
+// keywords). Unset fields keep the scenario's values.
+struct ScenarioOverrides {
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration_s, rate_hz;
+  std::optional<Pacing> pacing;
+  std::optional<Overrun> overrun;
+};
+// find_scenario, then the overrides; throws std::invalid_argument when the result cannot run.
+ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& overrides);
 
 class Scenario {
  public:
