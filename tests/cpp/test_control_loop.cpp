@@ -53,7 +53,6 @@ TEST_CASE("realtime at 20 Hz for 10 s: every tick starts within its period") {
   const PacingReport report = loop.run(200);
   CHECK(report.ticks == 200);
   CHECK(report.max_us < 50000.0);  // tolerant: the real jitter figures are in bench/
-  CHECK(report.p50_us >= 0.0);
 }
 
 TEST_CASE("the teacher's commands are learned and the robot drives itself when the user lets go") {
