@@ -324,6 +324,16 @@ void bind_measures(py::module_& m) {
           return settle_ticks(kb, int_vector(taught, "taught"), begin, end, label);
         },
         py::arg("kept"), py::arg("taught"), py::arg("begin"), py::arg("end"), py::arg("label"));
+  m.def("policy_adaptation_ticks",
+        [](const py::handle& predicted, const py::handle& intended, const py::handle& alternative, long begin, long end,
+           long window, double level) {
+          return policy_adaptation_ticks(int_vector(predicted, "predicted"), int_vector(intended, "intended"),
+                                         int_vector(alternative, "alternative"), begin, end, window, level);
+        },
+        py::arg("predicted"), py::arg("intended"), py::arg("alternative"), py::arg("begin"), py::arg("end"),
+        py::arg("window") = 20, py::arg("level") = 0.95,
+        "Policy adaptation over the informative ticks (intended != alternative): ticks from the switch until a "
+        "trailing window of `window` informative ticks agrees at >= level, and every later one does; -1: never.");
   m.def("rapidness", &rapidness, py::arg("switch_interval"), py::arg("adaptation_time"));
 }
 

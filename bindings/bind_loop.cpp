@@ -35,6 +35,7 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   d["ranges"] = gather(log.ranges);
   d["states"] = gather(log.states);
   d["command"] = gather(log.command);
+  d["demonstrated"] = gather(log.demonstrated);
   d["intended"] = gather(log.intended);
   d["alternative"] = gather(log.alternative);
   d["teaching"] = gather(log.teaching.matrix());
@@ -139,7 +140,13 @@ void bind_loop(py::module_& m) {
       .def_property_readonly("name", [](const Scenario& s) { return s.spec().name; })
       .def_property_readonly("duration_s", [](const Scenario& s) { return s.spec().duration_s; })
       .def_property_readonly("rate_hz", [](const Scenario& s) { return s.spec().rate_hz; })
-      .def("to_json", [](const Scenario& s) { return s.spec().to_json(); }, "The resolved scenario as JSON.");
+      .def("to_json", [](const Scenario& s) { return s.spec().to_json(); }, "The resolved scenario as JSON.")
+      .def_static("from_json",
+                  [](const std::string& text, const std::string& source) {
+                    return std::make_unique<Scenario>(parse_scenario(text, source));
+                  },
+                  py::arg("text"), py::arg("source") = "<json>",
+                  "A scenario from JSON text (the format of the scenario files; see to_json()).");
   m.def("scenario_names", &builtin_scenario_names, "Names of the built-in scenarios.");
 
   py::class_<Run>(m, "Run", "A scenario run as rapidadapt-run does it: CSV log, run checkpoints, resume, summary.")

@@ -330,19 +330,23 @@ void bind_teachers(py::module_& m) {
       .def_property_readonly("last_decision", &Teacher::last_decision,
                              "What the policy wanted at the last command(), teaching or not (-1: none).")
       .def_property_readonly("last_alternative", &Teacher::last_alternative,
-                             "What the previous policy would have wanted then (-1: none).");
+                             "What the previous policy would have wanted then (-1: none).")
+      .def_property_readonly("last_demonstration", &Teacher::last_demonstration,
+                             "The datum the last command() gave the learner, or None.");
 
   py::class_<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
-      .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed) {
+      .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed, const std::string& teaches) {
              PreferenceTeacher::Schedule s;
              for (const auto& item : schedule) {
                const auto pair = item.cast<py::tuple>();
                if (pair.size() != 2) throw std::invalid_argument("PreferenceTeacher: schedule entries are (time, behavior) pairs");
                s.emplace_back(pair[0].cast<double>(), behavior_of(pair[1]));
              }
-             return PreferenceTeacher(std::move(s), episode_timeout, seed);
+             return PreferenceTeacher(std::move(s), episode_timeout, seed, parse_preference_teaching(teaches));
            }),
-           "schedule"_a = py::list(py::make_tuple(py::make_tuple(0.0, "right"))), "episode_timeout"_a = 600.0, "seed"_a = 0)
+           "schedule"_a = py::list(py::make_tuple(py::make_tuple(0.0, "right"))), "episode_timeout"_a = 600.0, "seed"_a = 0,
+           "teaches"_a = "route")
+      .def_property_readonly("teaches", [](const PreferenceTeacher& t) { return std::string(to_string(t.teaches())); })
       .def("preference", &PreferenceTeacher::preference, "t"_a)
       .def_property_readonly("trials", &PreferenceTeacher::trials)
       .def_property_readonly("failures", &PreferenceTeacher::failures)

@@ -83,6 +83,7 @@ void ControlLoop::reserve_log(std::size_t rows) {
 void ControlLoop::tick() {
   const int* states = world_.states().data();
   const std::optional<int> command = teacher_.command(world_.time(), world_);
+  const std::optional<int> datum = teacher_.last_demonstration();
   const Eigen::Index row = log_.next_row();
   log_.time[row] = world_.time();
   const Pose pose = world_.pose();
@@ -94,15 +95,15 @@ void ControlLoop::tick() {
   infer(states, row);  // before learning: what the robot would do here now
   log_.belief.row(row).maxCoeff(&best_before_);
   log_.predicted[row] = static_cast<int>(best_before_);
-  if (command) {
-    observe(states, *command, row);
+  if (datum) {
+    observe(states, *datum, row);
   } else {
     log_.prior_kept[row] = false;
     log_.prior_change[row] = std::numeric_limits<double>::quiet_NaN();
     log_.kept.row(row).setConstant(false);
     log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
-  if (command) infer(states, row);  // after learning (unchanged when nothing was taught)
+  if (datum) infer(states, row);  // after learning (unchanged when nothing was taught)
   Eigen::Index best = 0;
   log_.belief.row(row).maxCoeff(&best);
   const int action = command ? *command : static_cast<int>(best);
@@ -110,9 +111,10 @@ void ControlLoop::tick() {
   world_.advance(period_);
   if (teacher_.episode_over(world_.time(), world_)) world_.restart();
   log_.command[row] = command ? *command : -1;
+  log_.demonstrated[row] = datum ? *datum : -1;
   log_.intended[row] = teacher_.last_decision();
   log_.alternative[row] = teacher_.last_alternative();
-  log_.teaching[row] = command.has_value();
+  log_.teaching[row] = datum.has_value();
   log_.action[row] = action;
   log_.collisions[row] = world_.collisions();
   ++ticks_;

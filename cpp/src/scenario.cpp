@@ -17,7 +17,8 @@ namespace {
 using nlohmann::json;
 
 // The built-in scenarios of the thesis' experiments. Simulated robots may run faster than the
-// PeopleBot (DESIGN 5); these use 0.3 m/s and 45 deg/s so a trial takes tens of seconds.
+// PeopleBot (DESIGN 5); the virtual ones use 0.3 m/s and 45 deg/s so a trial takes tens of
+// seconds; preference_peoplebot is the real robot's 3.6.2 setting (5 Hz, 90 mm/s, 15 deg/s).
 const std::map<std::string, const char*>& builtin_texts() {
   static const std::map<std::string, const char*> texts = {
       {"policy_static", R"({"name": "policy_static", "arena": "static_obstacle", "duration_s": 120,
@@ -30,11 +31,15 @@ const std::map<std::string, const char*>& builtin_texts() {
           "learner": {"kind": "policy"}})"},
       {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
-          "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]]},
+          "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]], "teaches": "junctions"},
           "learner": {"kind": "preference"}})"},
       {"preference_corridor", R"({"name": "preference_corridor", "arena": "corridor", "duration_s": 225,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
-          "teacher": {"kind": "preference", "schedule": [[0, "forward"], [75, "left"], [150, "right"]]},
+          "teacher": {"kind": "preference", "schedule": [[0, "forward"], [75, "left"], [150, "right"]], "teaches": "stated"},
+          "learner": {"kind": "preference"}})"},
+      {"preference_peoplebot", R"({"name": "preference_peoplebot", "arena": "peoplebot_corridor", "duration_s": 225,
+          "rate_hz": 5, "robot": {"speed": 0.09, "turn_rate_deg": 15},
+          "teacher": {"kind": "preference", "schedule": [[0, "forward"], [75, "left"], [150, "right"]], "teaches": "stated"},
           "learner": {"kind": "preference"}})"},
   };
   return texts;
@@ -43,7 +48,7 @@ const std::map<std::string, const char*>& builtin_texts() {
 Policy policy_of(const json& v) { return policy_from_name(v.get<std::string>()); }
 
 TeacherSpec parse_teacher(const json& j) {
-  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "duty", "error_rate"}, "teacher");
+  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate"}, "teacher");
   TeacherSpec t;
   t.kind = j.value("kind", t.kind);
   if (t.kind != "policy" && t.kind != "preference") {
@@ -65,6 +70,10 @@ TeacherSpec parse_teacher(const json& j) {
   }
   t.near = j.value("near", t.near);
   t.episode_timeout = j.value("episode_timeout", t.episode_timeout);
+  if (j.contains("teaches")) {
+    if (t.kind != "preference") throw std::invalid_argument("teacher.teaches applies to a preference teacher only");
+    t.teaches = parse_preference_teaching(j.at("teaches").get<std::string>());
+  }
   if (j.contains("duty")) {
     const json& d = j.at("duty");
     if (!d.is_array() || d.size() != 2) throw std::invalid_argument("teacher.duty is [period_s, on_s]");
@@ -140,7 +149,9 @@ std::string ScenarioSpec::to_json() const {
                    {"episode_timeout", teacher.episode_timeout}, {"duty", {teacher.duty_period, teacher.duty_on}},
                    {"error_rate", teacher.error_rate}}},
       {"learner", {{"kind", learner}, {"behaviors", behaviors}, {"rule", rule_to_json(rule)}}}};
-  return j.dump(1);
+  json out = j;
+  if (teacher.kind == "preference") out["teacher"]["teaches"] = to_string(teacher.teaches);
+  return out.dump(1);
 }
 
 ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source) {
@@ -197,7 +208,7 @@ Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   if (t.kind == "policy") {
     teacher_ = std::make_unique<PolicyTeacher>(t.policy_schedule, t.near, 20.0, spec_.seed);
   } else {
-    teacher_ = std::make_unique<PreferenceTeacher>(t.preference_schedule, t.episode_timeout, spec_.seed);
+    teacher_ = std::make_unique<PreferenceTeacher>(t.preference_schedule, t.episode_timeout, spec_.seed, t.teaches);
   }
   teacher_->set_duty(t.duty_period, t.duty_on);
   teacher_->set_error_rate(t.error_rate);

@@ -1,5 +1,6 @@
 #include "rapidadapt/teacher.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -13,13 +14,20 @@ std::optional<int> Teacher::command(double t, const World& world) {
   std::optional<int> b = decide(t, world);
   last_decision_ = b ? *b : -1;
   last_alternative_ = alternative(t, world);
+  last_demonstration_.reset();
   if (!b || !teaching(t)) return std::nullopt;
   const int n = world.behavior_count();
-  if (error_rate_ > 0 && n > 1 && rng_.uniform() < error_rate_) {
+  auto falsify = [&](int x) {
+    if (!(error_rate_ > 0 && n > 1 && rng_.uniform() < error_rate_)) return x;
     const int other = rng_.below(n - 1);
-    return other >= *b ? other + 1 : other;
+    return other >= x ? other + 1 : other;
+  };
+  if (labels()) {
+    if (const std::optional<int> l = label(t, world, *b)) last_demonstration_ = falsify(*l);
+    return b;
   }
-  return b;
+  last_demonstration_ = falsify(*b);
+  return last_demonstration_;
 }
 
 void Teacher::set_duty(double period, double on) {
@@ -52,8 +60,19 @@ void check_behavior(int b, const char* who) {
 
 }  // namespace
 
-PreferenceTeacher::PreferenceTeacher(Schedule schedule, double episode_timeout, std::uint64_t seed)
-    : Teacher(seed), schedule_(std::move(schedule)), timeout_(episode_timeout) {
+PreferenceTeaching parse_preference_teaching(const std::string& name) {
+  if (name == "route") return PreferenceTeaching::route;
+  if (name == "junctions") return PreferenceTeaching::junctions;
+  if (name == "stated") return PreferenceTeaching::stated;
+  throw std::invalid_argument("preference teaching '" + name + "' is unknown: allowed are 'route', 'junctions', 'stated'");
+}
+
+const char* to_string(PreferenceTeaching t) {
+  return t == PreferenceTeaching::route ? "route" : t == PreferenceTeaching::junctions ? "junctions" : "stated";
+}
+
+PreferenceTeacher::PreferenceTeacher(Schedule schedule, double episode_timeout, std::uint64_t seed, PreferenceTeaching teaching)
+    : Teacher(seed), schedule_(std::move(schedule)), teaches_(teaching), timeout_(episode_timeout) {
   if (schedule_.empty()) throw std::invalid_argument("PreferenceTeacher: the schedule is empty; give at least [(0, right)]");
   for (std::size_t i = 0; i < schedule_.size(); ++i) {
     check_behavior(schedule_[i].second, "PreferenceTeacher");
@@ -110,6 +129,15 @@ std::optional<int> PreferenceTeacher::decide(double t, const World& world) {
   return World::kForward;
 }
 
+std::optional<int> PreferenceTeacher::label(double t, const World& world, int /*command*/) {
+  if (teaches_ == PreferenceTeaching::stated) return preference(t);
+  const Pose p = world.pose();
+  for (const Region& r : world.arena().regions) {
+    if (r.kind == RegionKind::junction && r.contains({p.x, p.y})) return preference(t);
+  }
+  return std::nullopt;
+}
+
 bool PreferenceTeacher::episode_over(double t, const World& world) {
   if (!started_) return false;
   const Pose p = world.pose();
@@ -148,17 +176,42 @@ Policy PolicyTeacher::policy(std::int64_t step) const {
   return p;
 }
 
+namespace {
+
+// The side of the robot a set of near sensors weighs on: +1 left, -1 right, 0 balanced. The side
+// whose most frontal near sensor is closer to straight ahead weighs more; then the side with more
+// near sensors. Only which sensors read near enters, so the policies below are functions of the
+// discretized state, which is all a learner over sensor states can ever reproduce.
+int heavier_side(const std::vector<double>& ranges, const std::vector<SensorMount>& mounts, double near) {
+  double left_front = 1e9, right_front = 1e9;
+  int left_count = 0, right_count = 0;
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    if (!(ranges[i] < near)) continue;
+    const double a = mounts[i].angle_deg;
+    if (a > 0) left_front = std::min(left_front, a), ++left_count;
+    else right_front = std::min(right_front, -a), ++right_count;
+  }
+  if (left_front != right_front) return left_front < right_front ? 1 : -1;
+  if (left_count != right_count) return left_count > right_count ? 1 : -1;
+  return 0;
+}
+
+}  // namespace
+
 int PolicyTeacher::act(Policy policy, const World& world, double near, double front_cone_deg) {
   const auto& ranges = world.ranges();
   const auto& mounts = world.config().sensors.mounts;
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < ranges.size(); ++i)
-    if (ranges[i] < ranges[k]) k = i;
-  if (ranges.empty() || !(ranges[k] < near)) return World::kForward;
-  const double angle = mounts[k].angle_deg;
-  if (policy == Policy::avoid) return angle > 0 ? World::kRight : World::kLeft;
-  if (std::abs(angle) <= front_cone_deg) return World::kForward;
-  return angle > 0 ? World::kLeft : World::kRight;
+  bool any = false, front = false;
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    if (!(ranges[i] < near)) continue;
+    any = true;
+    front = front || std::abs(mounts[i].angle_deg) <= front_cone_deg;
+  }
+  if (!any) return World::kForward;
+  const int side = heavier_side(ranges, mounts, near);
+  if (policy == Policy::avoid) return side > 0 ? World::kRight : side < 0 ? World::kLeft : World::kRight;  // tie: keep right
+  if (front) return World::kForward;
+  return side > 0 ? World::kLeft : side < 0 ? World::kRight : World::kForward;  // tie: the target is straight ahead
 }
 
 std::optional<int> PolicyTeacher::decide(double /*t*/, const World& world) {

@@ -14,6 +14,7 @@ TickLog::TickLog(std::size_t capacity, int sensors, int behaviors) {
   ranges.resize(n, sensors);
   states.resize(n, sensors);
   command.resize(n);
+  demonstrated.resize(n);
   intended.resize(n);
   alternative.resize(n);
   teaching.resize(n);
@@ -42,7 +43,7 @@ std::string TickLog::csv_header() const {
   std::string h = "time,x,y,theta";
   for (Eigen::Index i = 0; i < ranges.cols(); ++i) h += ",range" + std::to_string(i);
   for (Eigen::Index i = 0; i < states.cols(); ++i) h += ",state" + std::to_string(i);
-  h += ",command,intended,alternative,teaching,prior_kept,prior_change";
+  h += ",command,demonstrated,intended,alternative,teaching,prior_kept,prior_change";
   for (Eigen::Index i = 0; i < kept.cols(); ++i) h += ",kept" + std::to_string(i);
   for (Eigen::Index i = 0; i < change.cols(); ++i) h += ",change" + std::to_string(i);
   for (Eigen::Index b = 0; b < prior.cols(); ++b) h += ",prior" + std::to_string(b);
@@ -66,6 +67,7 @@ void TickLog::append_csv_row(std::size_t k, std::string& out) const {
   for (Eigen::Index c = 0; c < ranges.cols(); ++c) out += ',', put(out, ranges(r, c));
   for (Eigen::Index c = 0; c < states.cols(); ++c) out += ',', put(out, static_cast<long long>(states(r, c)));
   out += ',', put(out, static_cast<long long>(command[r]));
+  out += ',', put(out, static_cast<long long>(demonstrated[r]));
   out += ',', put(out, static_cast<long long>(intended[r]));
   out += ',', put(out, static_cast<long long>(alternative[r]));
   out += ',', put(out, static_cast<long long>(teaching[r]));

@@ -1,9 +1,14 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <optional>
+#include <vector>
 
 #include "rapidadapt/arena.hpp"
+#include "rapidadapt/rng.hpp"
 #include "rapidadapt/teacher.hpp"
 #include "rapidadapt/world.hpp"
 
@@ -107,7 +112,10 @@ TEST_CASE("policy teacher: schedule switches after 200 steps") {
   World w(find_arena("static_obstacle"));
   w.place({4.0, 2.0, kPi / 2 - 0.4});  // obstacle ahead, a little to the left
   CHECK(PolicyTeacher::act(Policy::avoid, w, 1.0, 20) == World::kForward);  // 1.5 m away: nothing near
-  w.place({4.0, 2.8, kPi / 2 - 0.6});
+  w.place({4.0, 2.8, kPi / 2 - 0.6});  // near: +50, +30, +10 (inside the front cone)
+  CHECK(PolicyTeacher::act(Policy::avoid, w, 1.0, 20) == World::kRight);
+  CHECK(PolicyTeacher::act(Policy::approach, w, 1.0, 20) == World::kForward);
+  w.place({4.0, 2.8, kPi / 2 - 0.8});  // near: +50, +30; the front sensors read far
   CHECK(PolicyTeacher::act(Policy::avoid, w, 1.0, 20) == World::kRight);
   CHECK(PolicyTeacher::act(Policy::approach, w, 1.0, 20) == World::kLeft);
   CHECK_THROWS_AS(PolicyTeacher(PolicyTeacher::Schedule{}), std::invalid_argument);
@@ -136,4 +144,70 @@ TEST_CASE("duty cycle, error rate, function teachers") {
   CHECK_THROWS_AS(always_left.set_duty(1.0, 2.0), std::invalid_argument);
   FunctionTeacher silent([](double, const World&) { return std::optional<int>(); });
   CHECK_FALSE(silent.command(0.0, w).has_value());
+}
+
+TEST_CASE("policy teacher: each policy is a function of the discretized state") {
+  // Over many poses, two poses with the same sensor states always get the same behavior: the
+  // property that lets a learner over sensor states reproduce the policy at all.
+  World w(find_arena("dynamic_obstacles"), {}, 7);
+  Rng rng(11);
+  std::map<std::vector<int>, std::array<int, 2>> seen;
+  int near_states = 0;
+  for (int k = 0; k < 20000; ++k) {
+    w.place({0.5 + 7.0 * rng.uniform(), 0.5 + 7.0 * rng.uniform(), 2 * kPi * rng.uniform()});
+    const std::vector<int> s(w.states().begin(), w.states().end());
+    const std::array<int, 2> acts{PolicyTeacher::act(Policy::avoid, w, 1.0, 20), PolicyTeacher::act(Policy::approach, w, 1.0, 20)};
+    const auto [it, fresh] = seen.emplace(s, acts);
+    if (!fresh) REQUIRE(it->second == acts);
+    near_states += fresh && std::count(s.begin(), s.end(), 0) > 0;
+  }
+  CHECK(near_states > 30);  // the property was tried on many different near patterns
+}
+
+TEST_CASE("preference teacher: what it teaches (route, junctions, stated)") {
+  for (PreferenceTeaching mode : {PreferenceTeaching::route, PreferenceTeaching::junctions, PreferenceTeaching::stated}) {
+    CAPTURE(to_string(mode));
+    World w(find_arena("t_junction"));
+    PreferenceTeacher teacher({{0.0, World::kRight}}, 600.0, 1, mode);
+    const Region& junction = w.arena().regions.front();
+    int demonstrations = 0, inside = 0;
+    while (teacher.trials() < 3) {
+      const std::optional<int> command = teacher.command(w.time(), w);
+      REQUIRE(command.has_value());
+      const std::optional<int> datum = teacher.last_demonstration();
+      const bool in_junction = junction.contains({w.pose().x, w.pose().y});
+      inside += in_junction;
+      demonstrations += datum.has_value();
+      if (mode == PreferenceTeaching::route) CHECK(datum == command);
+      if (mode == PreferenceTeaching::junctions) CHECK(datum.has_value() == in_junction);
+      if (mode != PreferenceTeaching::route && datum) CHECK(*datum == World::kRight);
+      w.apply(*command);
+      w.advance(kDt);
+      if (teacher.episode_over(w.time(), w)) w.restart();
+    }
+    CHECK(w.collisions() == 0);
+    if (mode == PreferenceTeaching::junctions) CHECK(demonstrations == inside);
+    if (mode != PreferenceTeaching::junctions) CHECK(demonstrations == teacher.steps());
+    CHECK(inside > 20);
+  }
+  CHECK(parse_preference_teaching("stated") == PreferenceTeaching::stated);
+  CHECK_THROWS_WITH_AS(parse_preference_teaching("always"), doctest::Contains("'route', 'junctions', 'stated'"), std::invalid_argument);
+}
+
+TEST_CASE("the error rate falsifies a stated preference, not the driving") {
+  World w(find_arena("corridor"));
+  PreferenceTeacher teacher({{0.0, World::kForward}}, 600.0, 5, PreferenceTeaching::stated);
+  teacher.set_error_rate(0.2);
+  int wrong = 0, n = 0;
+  while (teacher.trials() < 1 && w.time() < 300) {
+    const std::optional<int> command = teacher.command(w.time(), w);
+    wrong += *teacher.last_demonstration() != World::kForward;
+    ++n;
+    w.apply(*command);
+    w.advance(kDt);
+    if (teacher.episode_over(w.time(), w)) w.restart();
+  }
+  CHECK(teacher.trials() == 1);  // the route was driven without the errors
+  CHECK(w.collisions() == 0);
+  CHECK(wrong == doctest::Approx(0.2 * n).epsilon(0.15));
 }

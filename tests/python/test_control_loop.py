@@ -3,7 +3,7 @@ import pytest
 
 import rapidadapt as ra
 
-FIELDS = {"time", "pose", "ranges", "states", "command", "intended", "alternative", "teaching", "prior_kept", "prior_change",
+FIELDS = {"time", "pose", "ranges", "states", "command", "demonstrated", "intended", "alternative", "teaching", "prior_kept", "prior_change",
           "kept", "change", "prior", "belief", "predicted", "action", "collisions"}
 
 

@@ -33,7 +33,7 @@ def test_policy_teacher_schedule_and_names():
     t = ra.PolicyTeacher()
     assert t.policy(0) == "avoid" and t.policy(200) == "approach"
     w = ra.World("static_obstacle")
-    w.place(4.0, 2.8, math.pi / 2 - 0.6)
+    w.place(4.0, 2.8, math.pi / 2 - 0.8)  # near: +50 and +30 degrees
     assert ra.PolicyTeacher.act("avoid", w) == ra.World.RIGHT
     assert ra.PolicyTeacher.act(ra.Policy.approach, w) == ra.World.LEFT
     with pytest.raises(ValueError, match="allowed: avoid, approach"):

@@ -10,7 +10,8 @@
 //   "sensors": { "noise_std": 0, "dropout": 0, "thresholds": [1.0] },
 //   "teacher": { "kind": "policy", "schedule": [[0, "avoid"], [200, "approach"]], "near": 1.0,
 //                "duty": [period_s, on_s], "error_rate": 0 }
-//           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600, ... },
+//           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600,
+//                "teaches": "route" | "junctions" | "stated", ... },
 //   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } } }
 #include <memory>
 #include <optional>
@@ -28,6 +29,7 @@ struct TeacherSpec {
   PreferenceTeacher::Schedule preference_schedule{{0.0, World::kRight}};
   double near = 1.0;
   double episode_timeout = 600.0;
+  PreferenceTeaching teaches = PreferenceTeaching::route;
   double duty_period = 0.0, duty_on = 0.0;
   double error_rate = 0.0;
 };

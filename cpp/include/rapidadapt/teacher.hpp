@@ -3,6 +3,10 @@
 // now, or nothing when the user is not teaching (the robot then drives itself). Around the
 // teacher's own decide() it applies a teaching duty cycle (the user lets go for part of every
 // period) and an error rate (now and then the user pushes a wrong, uniformly chosen other behavior).
+// What the learner is given is the demonstration: by default the command itself; a teacher may
+// instead demonstrate a label of its own (a preference teacher teaches its junction choice only at
+// junctions, or states its preference all along while it drives the route); the error rate then
+// falsifies the label, not the driving.
 // Trials: after each tick the caller asks episode_over(t, world); when true the trial is over and
 // the caller puts the robot back with world.restart(). Nothing here allocates per call.
 #include <cstdint>
@@ -31,6 +35,8 @@ class Teacher {
   void reseed(std::uint64_t seed) { rng_.seed_with(seed); }
 
   bool teaching(double t) const;
+  // The datum the last command() gave the learner (nothing: no learning this tick).
+  std::optional<int> last_demonstration() const { return last_demonstration_; }
   double error_rate() const { return error_rate_; }
   double duty_period() const { return duty_period_; }
   double duty_on() const { return duty_on_; }
@@ -50,6 +56,11 @@ class Teacher {
   virtual std::optional<int> decide(double t, const World& world) = 0;
   // The previous preference's or policy's answer for the current state; -1 if there is none.
   virtual int alternative(double /*t*/, const World& /*world*/) { return -1; }
+  // A label other than the command, for the learner (called only while teaching); nothing when the
+  // command itself is the demonstration. `command` is the decided command before any error.
+  virtual std::optional<int> label(double /*t*/, const World& /*world*/, int /*command*/) { return std::nullopt; }
+  // True when label() replaces the command as the demonstration.
+  virtual bool labels() const { return false; }
 
  private:
   Rng rng_;
@@ -57,17 +68,30 @@ class Teacher {
   std::int64_t steps_ = 0;
   int last_decision_ = -1;
   int last_alternative_ = -1;
+  std::optional<int> last_demonstration_;
 };
 
 // Drives along the arena's route: holds its heading, takes every forced turn (regions of kind
 // "turn"), takes its preferred turn at junctions, and ends the trial in a goal region (or after
 // episode_timeout seconds, counted as a failure). The preference follows a schedule of
 // (from time t in seconds, behavior at junctions: World::kLeft, kRight or kForward) entries.
+//
+// What it teaches (PreferenceTeaching):
+//  route      every command, the route's forward and forced turns included;
+//  junctions  its preference, on every tick the robot spends in a junction region before leaving
+//             it (the thesis' junction experiment: data are junction decisions, not the way there);
+//  stated     its preference on every tick while it drives the route (the thesis' corridor
+//             experiments, where the user tells the preference while the robot runs).
+enum class PreferenceTeaching { route, junctions, stated };
+PreferenceTeaching parse_preference_teaching(const std::string& name);  // "route" | "junctions" | "stated"
+const char* to_string(PreferenceTeaching t);
+
 class PreferenceTeacher : public Teacher {
  public:
   using Schedule = std::vector<std::pair<double, int>>;
   explicit PreferenceTeacher(Schedule schedule = {{0.0, World::kRight}}, double episode_timeout = 600.0,
-                             std::uint64_t seed = 0);
+                             std::uint64_t seed = 0, PreferenceTeaching teaching = PreferenceTeaching::route);
+  PreferenceTeaching teaches() const { return teaches_; }
 
   int preference(double t) const;
   bool episode_over(double t, const World& world) override;
@@ -80,10 +104,13 @@ class PreferenceTeacher : public Teacher {
 
  protected:
   std::optional<int> decide(double t, const World& world) override;
+  std::optional<int> label(double t, const World& world, int command) override;
+  bool labels() const override { return teaches_ != PreferenceTeaching::route; }
 
  private:
   void new_episode();
   Schedule schedule_;
+  PreferenceTeaching teaches_;
   double timeout_;
   bool started_ = false, turning_ = false;
   double target_ = 0.0, last_theta_ = 0.0, turn_dir_ = 0.0, episode_start_ = 0.0;
@@ -91,10 +118,15 @@ class PreferenceTeacher : public Teacher {
   int trials_ = 0, failures_ = 0, last_turn_ = -1;
 };
 
-// The thesis' policies over the range sensors (4.4). With the nearest reading below `near`:
-//  avoid    turns away from the side of the nearest reading (left sensors: angle > 0);
-//  approach turns toward it, and drives forward once it is within front_cone_deg of straight ahead.
-// Otherwise both drive forward. The policy follows a schedule of (from step n, policy) entries,
+// The thesis' policies over the range sensors (4.4), as functions of which sensors read below
+// `near` (the discretized state when `near` is the discretizer's threshold): a side weighs more
+// when its most frontal near sensor is closer to straight ahead, then when it has more near sensors.
+//  avoid    turns away from the heavier side (left sensors: angle > 0); balanced: turns right;
+//  approach drives forward when a sensor within front_cone_deg of straight ahead reads near, else
+//           turns toward the heavier side (balanced: forward).
+// With nothing near both drive forward. (Keyed on the nearest continuous reading instead, avoid
+// alternates left and right in front of a wall seen by both front sensors, and no learner over
+// sensor states could follow it.) The policy follows a schedule of (from step n, policy) entries,
 // steps counted in calls of command() (thesis: avoid, then approach after 200 steps).
 enum class Policy { avoid, approach };
 

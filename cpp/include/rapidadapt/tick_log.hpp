@@ -35,10 +35,11 @@ struct TickLog {
   RowMatrixXd pose;                      // x, y, theta at the start of the tick
   RowMatrixXd ranges;                    // what the tick sensed
   RowMatrixXi states;                    // the discretized ranges
-  Eigen::VectorXi command;               // the teacher's behavior, -1 when not teaching
+  Eigen::VectorXi command;               // the teacher's behavior, -1 when not commanding
+  Eigen::VectorXi demonstrated;          // the datum the learner was given, -1 when none
   Eigen::VectorXi intended;              // what the teacher's policy wants, teaching or not (-1: none)
   Eigen::VectorXi alternative;           // what the previous policy would want here (-1: none)
-  Eigen::Array<bool, Eigen::Dynamic, 1> teaching;
+  Eigen::Array<bool, Eigen::Dynamic, 1> teaching;  // demonstrated >= 0
   Eigen::Array<bool, Eigen::Dynamic, 1> prior_kept;
   Eigen::VectorXd prior_change;          // E of the prior store (NaN when not teaching)
   RowMatrixXb kept;                      // per sensor (false for a preference learner)
