@@ -1,4 +1,8 @@
-"""The `rapidadapt` command (also `python -m rapidadapt`)."""
+"""The `rapidadapt` command (also `python -m rapidadapt`).
+
+Subcommands live in their own modules; each has add_parser(subparsers) that adds its parser with
+set_defaults(handler=...). A handler returns the exit status; a ValueError from anywhere becomes
+"rapidadapt: error: ..." on stderr and status 2."""
 from __future__ import annotations
 
 import argparse
@@ -7,6 +11,7 @@ import os
 import sys
 
 from . import signal_experiment
+from .commands import animate_command, reproduce_command, run_command, sweep_command
 
 
 def _signal(args: argparse.Namespace) -> int:
@@ -22,9 +27,7 @@ def _signal(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rapidadapt", description="Rapid behavior adaptation experiments.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+def _add_signal(sub: argparse._SubParsersAction) -> None:
     sig = sub.add_parser("signal", help="the thesis' preference-switching scenario at signal level (no world)")
     sig.add_argument("--rate", type=float, default=20.0, help="observations per second (default 20)")
     sig.add_argument("--period", type=float, default=60.0, help="seconds each behavior is taught (default 60)")
@@ -34,19 +37,38 @@ def build_parser() -> argparse.ArgumentParser:
     sig.add_argument("--out", default="results/signal", help="folder for the CSV and plot ('' to skip)")
     sig.add_argument("--json", action="store_true", help="print the results as JSON instead of a table")
     sig.set_defaults(handler=_signal)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="rapidadapt", description="Rapid behavior adaptation: the thesis' experiments in a Box2D world.",
+        epilog="Without a command: reproduce preference-corridor (the main job).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    reproduce_command.add_parser(sub)
+    run_command.add_parser(sub)
+    sweep_command.add_parser(sub)
+    animate_command.add_parser(sub)
+    _add_signal(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
-        argv = ["signal", *argv]  # the signal experiment is the default command for now
-    args = build_parser().parse_args(argv)
+        argv = ["reproduce", "preference-corridor", *argv]  # the main job
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "handler", None):
+        parser.print_help()
+        return 2
     try:
         return args.handler(args)
-    except ValueError as error:
+    except (ValueError, FileNotFoundError) as error:
         print(f"rapidadapt: error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("rapidadapt: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # e.g. `rapidadapt | head`: the reader is gone, which is not an error
         sys.stdout = open(os.devnull, "w")
         return 0

@@ -1,0 +1,1 @@
+"""The subcommands of `rapidadapt`, one module each (see cli.py)."""
