@@ -1,8 +1,40 @@
-"""`rapidadapt reproduce` (placeholder until built)."""
+"""`rapidadapt reproduce NAME|all`: the thesis' experiments, each into its own results folder."""
 from __future__ import annotations
 
 import argparse
+import sys
+import time
+
+from ..experiments import reproduce
+from .common import add_common, output_folder
+
+
+def _handler(args: argparse.Namespace) -> int:
+    names = list(reproduce.TARGETS) if args.name == "all" else [args.name]
+    if args.name != "all" and args.name not in reproduce.TARGETS:
+        raise ValueError(f"unknown experiment '{args.name}': allowed are {', '.join(reproduce.TARGETS)}, all")
+    out = output_folder(args.out)
+    sections = []
+    for name in names:
+        started = time.perf_counter()
+        section = reproduce.reproduce(name, out, seed=args.seed, short=args.short)
+        sections.append(section)
+        print(f"{section.headline}  [{time.perf_counter() - started:.1f} s]")
+        if not args.quiet:
+            print(f"  wrote {out / name}/ ({len(section.files)} files: report.md, figures.json, CSV, PNG)",
+                  file=sys.stderr)
+    if len(sections) > 1:
+        print(f"wrote {reproduce.write_index(sections, out, args.seed, args.short)}")
+    return 0
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    sub.add_parser("reproduce", help="(not built yet)")
+    p = sub.add_parser("reproduce", help="the thesis' experiments: data, plots and a report beside the thesis' figures",
+                       description="Runs one of the thesis' experiments (or all) in the Box2D world and writes, into "
+                                   "OUT/NAME/, its data (CSV, JSON), plots (PNG) and report.md. Experiments: " +
+                                   ", ".join(reproduce.TARGETS) + ".")
+    p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(reproduce.TARGETS))
+    add_common(p, out="results")
+    p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")
+    p.add_argument("--quiet", action="store_true", help="print only the results")
+    p.set_defaults(handler=_handler)

@@ -53,7 +53,8 @@ def rule_spec(rule: str | Mapping[str, Any]) -> dict[str, Any]:
 def rule_label(rule: Mapping[str, Any]) -> str:
     kind = rule.get("kind", "significance")
     if kind == "significance":
-        extras = [f"{k}={rule[k]}" for k in ("theta", "u", "criterion", "forget") if k in rule]
+        defaults = {"theta": 1e-6, "u": 0.5, "criterion": "decision", "forget": "switch"}
+        extras = [f"{k}={rule[k]}" for k in defaults if k in rule and rule[k] != defaults[k]]
         return "significance" + (f"({', '.join(extras)})" if extras else "")
     if kind == "keep_all":
         return "KeepAll"
@@ -126,7 +127,7 @@ class SwitchMeasure:
     reach_95_s: float       # until P(new) >= 0.95 (preferences: the prior; policies: Bel of the wanted behavior)
     settle_s: float         # until the new behavior's data stop being kept (preferences)
     rapidness: float        # switch interval / adaptation time (the thesis' definition)
-    teaching_rapidness: float  # switch interval / teaching time
+    teaching_rapidness: float  # switch interval / teaching time (inf: adapted before any new datum)
     wrong_stable: int       # ticks in the period's second half where the choice was not what the user wants
     kept: float             # data kept by the learner's stores at the end of the period (if known)
 
@@ -179,7 +180,7 @@ def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.nda
         out.append(SwitchMeasure(
             time_s=p.begin / rate, to=to, adaptation_s=adaptation, teaching_s=teaching_s,
             reach_95_s=_seconds(reach_t, rate), settle_s=_seconds(settle_t, rate),
-            rapidness=core.rapidness(interval, adaptation), teaching_rapidness=core.rapidness(interval, teaching_s),
+            rapidness=core.rapidness(interval, adaptation), teaching_rapidness=core.rapidness(interval, teaching_s) if taught_t != 0 else math.inf,
             wrong_stable=wrong, kept=float(kept[p.end - 1]) if kept is not None else math.nan))
     return out
 
@@ -194,6 +195,7 @@ class RunResult:
     learner: Any                # the learner at the end of the run
     cpt_times: np.ndarray | None = None  # policies: when the CPTs were sampled (s)
     cpts: np.ndarray | None = None       # policies: samples x sensors x behaviors x states
+    store_counts: np.ndarray | None = None  # policies: samples x sensors x states x behaviors (kept data)
 
 
 def preference_counts(spec: Mapping[str, Any], log: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -218,7 +220,7 @@ def preference_counts(spec: Mapping[str, Any], log: Mapping[str, np.ndarray]) ->
     return stored, np.maximum(counts, 0.0)
 
 
-def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: float = 2.0) -> RunResult:
+def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: float = 4.0) -> RunResult:
     """Runs the scenario `spec` to its duration in virtual time and measures it. A policy
     learner's CPTs and store sizes are sampled samples_per_s times a simulated second."""
     scenario = core.Scenario.from_json(json.dumps(spec), str(spec.get("name", "<spec>")))
@@ -231,7 +233,8 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
         kept, counts = preference_counts(spec, log)
         return RunResult(dict(spec), log, kept, counts, measure(spec, log, kept), learner)
     chunk = max(1, int(round(rate / samples_per_s)))
-    parts, times, cpts, kept = [], [], [], np.empty(ticks)
+    parts, times, cpts, counts, kept = [], [], [], [], np.empty(ticks)
+    states = learner.sensor_states
     done = 0
     while done < ticks:
         step = min(chunk, ticks - done)
@@ -240,9 +243,10 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
         done += step
         times.append(done / rate)
         cpts.append([learner.cpt(i) for i in range(learner.sensors)])
+        counts.append([[learner.store(i, d).counts() for d in range(states[i])] for i in range(learner.sensors)])
     log = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]} if parts else loop.run_ticks(0)
     return RunResult(dict(spec), log, kept, None, measure(spec, log, kept), learner,
-                     np.asarray(times), np.asarray(cpts) if cpts else None)
+                     np.asarray(times), np.asarray(cpts) if cpts else None, np.asarray(counts) if counts else None)
 
 
 def log_columns(log: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
