@@ -33,3 +33,37 @@ def adwin_trace(taught: np.ndarray, m: int, delta: float = 0.002) -> dict[str, n
         prior[t] = [(1 + c) / (m + total) for c in counts]
         stored[t] = total
     return {"choice": choice, "prior": prior, "stored": stored, "resets": np.array(resets, dtype=np.int64)}
+
+
+def adwin_policy_predictions(states: np.ndarray, taught: np.ndarray, m: int, card: int,
+                             delta: float = 0.002) -> np.ndarray:
+    """The policy version: a naive Bayes over (behavior, sensor states) with the same Laplace
+    (mean) estimates as PolicyLearner, all counts reset when ADWIN flags drift in its errors.
+    Returns, per tick, the behavior it would choose before learning the tick's datum (-1 data are
+    skipped: nothing demonstrated)."""
+    try:
+        from river.drift import ADWIN
+    except ImportError as e:
+        raise SystemExit("river is required for the ADWIN baseline: pip install .[bench]") from e
+    detector = ADWIN(delta=delta)
+    states = np.asarray(states, dtype=np.int64)
+    sensors = states.shape[1]
+    prior = np.zeros(m)
+    cond = np.zeros((sensors, card, m))
+    rows = np.arange(sensors)
+    predicted = np.empty(len(taught), dtype=np.int32)
+    for t in range(len(taught)):
+        s = states[t]
+        logp = np.log((1 + prior) / (m + prior.sum())) + \
+            np.log((1 + cond[rows, s]) / (card + cond.sum(axis=1))).sum(axis=0)
+        predicted[t] = int(np.argmax(logp))
+        b = int(taught[t])
+        if b < 0:
+            continue
+        detector.update(float(predicted[t] != b))
+        if detector.drift_detected:
+            prior[:] = 0
+            cond[:] = 0
+        prior[b] += 1
+        cond[rows, s, b] += 1
+    return predicted

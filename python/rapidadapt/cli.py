@@ -42,7 +42,7 @@ def _add_signal(sub: argparse._SubParsersAction) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rapidadapt", description="Rapid behavior adaptation: the thesis' experiments in a Box2D world.",
-        epilog="Without a command: reproduce preference-corridor (the main job).")
+        epilog="Without a command: reproduce all (the main job, about 10 s).")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     reproduce_command.add_parser(sub)
     run_command.add_parser(sub)
@@ -55,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
-        argv = ["reproduce", "preference-corridor", *argv]  # the main job
+        argv = ["reproduce", "all", *argv]  # the main job
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "handler", None):

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
 from ..experiments import reproduce
@@ -19,12 +18,10 @@ def _handler(args: argparse.Namespace) -> int:
         started = time.perf_counter()
         section = reproduce.reproduce(name, out, seed=args.seed, short=args.short)
         sections.append(section)
-        print(f"{section.headline}  [{time.perf_counter() - started:.1f} s]")
-        if not args.quiet:
-            print(f"  wrote {out / name}/ ({len(section.files)} files: report.md, figures.json, CSV, PNG)",
-                  file=sys.stderr)
-    if len(sections) > 1:
-        print(f"wrote {reproduce.write_index(sections, out, args.seed, args.short)}")
+        print(section.headline if args.quiet else f"{section.headline}  [{time.perf_counter() - started:.1f} s]")
+    report = reproduce.write_index(sections, out, args.seed, args.short) if len(sections) > 1 else out / names[0] / "report.md"
+    if not args.quiet:
+        print(f"report: {report} (data, plots and report of each experiment in {out}/<experiment>/)")
     return 0
 
 
@@ -36,5 +33,5 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(reproduce.TARGETS))
     add_common(p, out="results")
     p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")
-    p.add_argument("--quiet", action="store_true", help="print only the results")
+    p.add_argument("--quiet", action="store_true", help="print only the results (no timings, no report path)")
     p.set_defaults(handler=_handler)

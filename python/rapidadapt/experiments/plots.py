@@ -169,22 +169,31 @@ def sensor_change(result: RunResult, sensor: int, state: int, path: Path, title:
     return _save(fig, path)
 
 
-def trajectory(result: RunResult, path: Path, title: str, begin: int, end: int) -> Path:
-    """The robot's path over ticks [begin, end) drawn on the arena's walls (Figs. 4.9, 4.10)."""
-    world = core.World(result.spec["arena"], seed=int(result.spec["seed"]))
+def trajectory(result: RunResult, path: Path, title: str, begin: int = 0, end: int | None = None,
+               scale: float = 60.0, margin: int = 8) -> Path:
+    """The robot's path over ticks [begin, end) on the arena as the world renders it (Figs. 4.9, 4.10)."""
+    import json
+
+    world = core.Scenario.from_json(json.dumps({**result.spec, "duration_s": 0.0})).world
+    background = world.render(scale=scale, margin=margin, rays=False, trail=False, regions=True)
     x0, y0, x1, y1 = world.arena.bounds
-    pose = np.asarray(result.log["pose"])[begin:end]
-    fig, ax = plt.subplots(figsize=(5, 5 * (y1 - y0) / max(x1 - x0, 1e-9)))
-    for xa, ya, xb, yb in world.geometry():
-        ax.plot([xa, xb], [ya, yb], color="k", lw=1.5)
-    ax.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=0.8)
+    pad = margin / scale
+    pose = np.asarray(result.log["pose"], dtype=float)[begin:end]
+    t = np.asarray(result.log["time"], dtype=float)[begin:end]
+    fig, ax = plt.subplots(figsize=(6.5, 6.5 * (y1 - y0 + 2 * pad) / (x1 - x0 + 2 * pad) + 0.5))
+    ax.imshow(background, extent=(x0 - pad, x1 + pad, y0 - pad, y1 + pad), origin="upper")
     if len(pose):
-        ax.plot(pose[0, 0], pose[0, 1], "o", color="tab:green", label="start")
-        ax.plot(pose[-1, 0], pose[-1, 1], "s", color="tab:red", label="end")
-        ax.legend(loc="upper right", fontsize=7)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
+        # a restart (trial over) puts the robot back: break the line there
+        jumps = np.flatnonzero(np.hypot(np.diff(pose[:, 0]), np.diff(pose[:, 1])) > 0.5) + 1
+        for seg in np.split(np.arange(len(pose)), jumps):
+            ax.plot(pose[seg, 0], pose[seg, 1], color="tab:blue", lw=0.6, alpha=0.5)
+        dots = ax.scatter(pose[:, 0], pose[:, 1], c=t, s=1.5, cmap="viridis")
+        ax.plot(pose[0, 0], pose[0, 1], "go", ms=6, label="start")
+        ax.plot(pose[-1, 0], pose[-1, 1], "rs", ms=6, label="end")
+        fig.colorbar(dots, ax=ax, label="time [s]", shrink=0.8)
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title)

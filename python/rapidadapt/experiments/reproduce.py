@@ -209,26 +209,40 @@ TABLE_3_1 = [(1e-2, 0.5, 0.50), (1e-3, 0.5, 1.50), (1e-4, 0.5, 2.25), (1e-5, 0.5
              (1e-6, 0.4, 5.25), (1e-6, 0.3, 9.50), (1e-6, 0.2, 20.90), (1e-6, 0.1, 75.00)]
 
 
+def two_behaviors(ctx: Context, period: float) -> dict[str, Any]:
+    """Section 3.7's setting: two behaviors (forward, then left), `period` s of the first; the second
+    taught for two periods so that slow rules can still adapt within it."""
+    base = _spec("preference_corridor", ctx)
+    base["learner"] = dict(base["learner"], behaviors=2)
+    base["teacher"] = dict(base["teacher"], schedule=[[0, "forward"], [period, "left"]])
+    base["duration_s"] = 3 * period
+    return base
+
+
 def table_3_1(ctx: Context) -> Section:
-    base = _shorten(_spec("preference_corridor", ctx), ctx)
+    base = two_behaviors(ctx, 12.0 if ctx.short else 60.0)
+    variants = {"decision": {"criterion": "decision"}, "observed": {"criterion": "observed"},
+                "literal": {"criterion": "observed", "liveness": False}}
     grid = []
     for theta, u, thesis in TABLE_3_1:
-        ours = {}
-        for criterion in ("decision", "observed"):
-            r = run_spec(with_overrides(base, theta=theta, u=u, criterion=criterion))
-            ours[criterion] = _mean([s.adaptation_s for s in r.switches])
-        grid.append({"theta": theta, "u": u, "thesis_s": thesis, "decision_s": ours["decision"], "observed_s": ours["observed"]})
+        row = {"theta": theta, "u": u, "thesis_s": thesis}
+        for key, options in variants.items():
+            r = run_spec(with_overrides(base, theta=theta, u=u, **options))
+            row[f"{key}_s"] = r.switches[0].adaptation_s
+        grid.append(row)
     path = ctx.out / "table3_1.csv"
-    with open(path, "w") as f:
-        f.write("theta,u,thesis_s,ours_decision_s,ours_observed_s\n")
-        for g in grid:
-            f.write(f"{g['theta']:g},{g['u']:g},{g['thesis_s']},{g['decision_s']},{g['observed_s']}\n")
-    rows = [Row(f"θ = {g['theta']:g}, Δ = {g['u']:g}", f"{_fmt(g['decision_s'])} (observed: {_fmt(g['observed_s'])})",
+    keys = list(grid[0])
+    path.write_text(",".join(keys) + "\n" + "".join(",".join(f"{g[k]:g}" for k in keys) + "\n" for g in grid))
+    rows = [Row(f"θ = {g['theta']:g}, Δ = {g['u']:g}",
+                f"{_fmt(g['decision_s'])}; observed {_fmt(g['observed_s'])}; thesis' rule to the letter {_fmt(g['literal_s'])}",
                 f"{g['thesis_s']:.2f} s") for g in grid]
-    text = ("Adaptation time (mean over the corridor's two switches) at 20 Hz for the θ/Δ grid of Table 3.1; ours "
-            "with the default `decision` criterion, and in brackets with the thesis' literal `observed` criterion. "
-            "Both follow the thesis' trend (smaller θ, smaller Δ: slower). With `observed` a third behavior is locked "
-            "out at small θ (DESIGN 4.3), which the thesis' two-behavior analysis did not meet.")
+    text = ("Adaptation time at 20 Hz for the θ/Δ grid of Table 3.1, in section 3.7's setting (two behaviors, "
+            "one minute of the first, then the second): ours with the default `decision` criterion, with `observed` "
+            "(both with the liveness guard, which makes them agree), and with the thesis' rule to the letter "
+            "(`observed`, no guard). With three behaviors, or Δ < 0.5, the literal rule never adapts (the lockout of "
+            "DESIGN 4.3), so the table uses two behaviors; the thesis' own figures for Δ < 0.5 cannot come from the "
+            "rule as printed. Each follows the thesis' trend (smaller θ or Δ: slower); the guard makes ours faster, "
+            "because a contradicting datum is always kept.")
     return Section("table-3.1", "Adaptation time over θ and Δ (Table 3.1)", rows, {"grid": grid}, [path], text,
                    "table-3.1: " + ", ".join(f"{g['decision_s']:.2f}" if math.isfinite(g["decision_s"]) else "never"
                                              for g in grid) + " s")
@@ -237,10 +251,7 @@ def table_3_1(ctx: Context) -> Section:
 def frequency(ctx: Context) -> Section:
     rates = [1, 2, 5, 10, 20, 50] if ctx.short else [1, 2, 5, 10, 20, 50, 100, 200]
     period = 12.0 if ctx.short else 60.0
-    base = _spec("preference_corridor", ctx)
-    base["learner"] = dict(base["learner"], behaviors=2)
-    base["teacher"] = dict(base["teacher"], schedule=[[0, "forward"], [period, "left"]])
-    base["duration_s"] = 3 * period  # the second behavior taught long enough for KeepAll to adapt too
+    base = two_behaviors(ctx, period)
     with_sig, without = [], []
     for rate in rates:
         a = run_spec(with_overrides(base, rate_hz=rate)).switches[0].adaptation_s
@@ -254,11 +265,13 @@ def frequency(ctx: Context) -> Section:
     csv = ctx.out / "frequency.csv"
     csv.write_text("rate_hz,rapidness_significance,rapidness_keep_all,delta\n" +
                    "".join(f"{r},{a},{b},{d}\n" for r, a, b, d in zip(rates, with_sig, without, delta)))
-    rows = [Row(f"ν = {r} Hz", f"{a:.1f} (δ = {d:.3f})", "rises with ν; δ → 1 at low ν") for r, a, d in zip(rates, with_sig, delta)]
+    rows = [Row(f"ν = {r} Hz", f"{a:.1f} with, {b:.2f} without (δ = {d:.3f})", "rises with ν" if k == 0 else "")
+            for k, (r, a, b, d) in enumerate(zip(rates, with_sig, without, delta))]
     text = (f"Two behaviors, {period:.0f} s of demonstration each (the second kept on so KeepAll can adapt too), "
             "θ = 1e-6, Δ = 0.5. Rapidness = time between changes / adaptation time; δ = rapidness without / with "
             "significance. As in the thesis the significance rule needs a fixed number of data, so its rapidness grows "
-            "with the frequency, while KeepAll's stays about 1.")
+            "with the frequency, while KeepAll's stays about 1. The thesis' δ → 1 at low frequency needs a period "
+            "holding fewer data than the rule keeps (22): below 0.4 Hz for 60 s periods, outside the loop's 1–1000 Hz.")
     return Section("frequency", "Rapidness against observation frequency (3.7, Fig. 3.24)", rows,
                    {"rate_hz": rates, "rapidness_significance": with_sig, "rapidness_keep_all": without, "delta": delta},
                    [path, csv], text, "frequency: rapidness " + ", ".join(f"{r} Hz {a:.0f}" for r, a in zip(rates, with_sig)))
@@ -361,7 +374,7 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
                         "Below 100 %, the rule's stores cannot hold the policy even without a switch: a proposition "
                         "store such as (sensor i, far) sees a mixed policy (mostly forward, now and then a turn), and "
                         "any bounded or recency-weighted store there forgets the turns' share, which the CPT needs."))
-    text = (f"{title}. The teacher's policies are functions of the discretized state (PolicyTeacher); switches after "
+    text = ("The teacher's policies are functions of the discretized state (PolicyTeacher); switches after "
             f"{', '.join(str(w) for w, _ in spec['teacher']['schedule'][1:])} steps at 20 Hz (the thesis switched after "
             "200 steps; at our 0.3 m/s a 10 s phase rarely meets the obstacle). Sensor 5 is the one at −10°.")
     return Section(key.replace("_", "-"), title, rows, figures, files, text,

@@ -8,6 +8,7 @@ import copy
 import dataclasses
 import json
 import math
+import sys
 from typing import Any, Mapping
 
 import numpy as np
@@ -77,6 +78,7 @@ def with_overrides(spec: Mapping[str, Any], *, seed: int | None = None, duration
         out["rate_hz"] = float(rate_hz)
     if rule is not None:
         out["learner"]["rule"] = rule_spec(rule)
+    significance = {k: v for k, v in significance.items() if v is not None}
     if significance:
         allowed = {"theta", "u", "criterion", "forget", "liveness", "capacity", "estimator"}
         unknown = set(significance) - allowed
@@ -84,8 +86,9 @@ def with_overrides(spec: Mapping[str, Any], *, seed: int | None = None, duration
             raise ValueError(f"unknown rule parameter(s) {sorted(unknown)}: allowed are {sorted(allowed)}")
         current = out["learner"]["rule"]
         if current.get("kind", "significance") != "significance":
-            current = {"kind": "significance"}
-        out["learner"]["rule"] = {**current, **{k: v for k, v in significance.items() if v is not None}}
+            raise ValueError(f"{', '.join(sorted(significance))} apply to the significance rule only, but the rule is "
+                             f"{rule_label(current)}")
+        out["learner"]["rule"] = {**current, **significance}
     return out
 
 
@@ -236,9 +239,12 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
     parts, times, cpts, counts, kept = [], [], [], [], np.empty(ticks)
     states = learner.sensor_states
     done = 0
+    show = progress and sys.stderr.isatty()
     while done < ticks:
         step = min(chunk, ticks - done)
         parts.append(loop.run_ticks(step))
+        if show:
+            print(f"\r{done + step}/{ticks} ticks", end="" if done + step < ticks else "\n", file=sys.stderr, flush=True)
         kept[done:done + step] = learner.stored  # known at chunk ends: the learner reports the present only
         done += step
         times.append(done / rate)
