@@ -19,7 +19,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import adaptation_streams as streams  # noqa: E402
 from adwin_baseline import adwin_trace  # noqa: E402
-from protocol import median, parse_args, row, write_rows  # noqa: E402
+from protocol import fmt, median, parse_args, ratio, row, write_rows  # noqa: E402
 
 import rapidadapt as ra  # noqa: E402
 
@@ -77,16 +77,6 @@ def tune_baselines(quick: bool) -> dict:
             hi = mid
     return {OURS: ra.SignificanceConfig(), "KeepAll": ra.KeepAll(), f"Window({n})": ra.Window(n),
             f"Forgetting({lo:.4f})": ra.Forgetting(lo), ADWIN: ADWIN}
-
-
-def ratio(theirs: float, ours: float):
-    if not (math.isfinite(theirs) and math.isfinite(ours)) or ours == 0:
-        return None
-    return theirs / ours
-
-
-def fmt(values) -> str:
-    return ", ".join("never" if math.isinf(v) else f"{v:g}" for v in values)
 
 
 def switching_rows(rules: dict, intervals: dict, teachers: dict) -> list[dict]:

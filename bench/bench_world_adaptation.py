@@ -19,7 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from adwin_baseline import adwin_policy_predictions, adwin_trace  # noqa: E402
-from protocol import median, parse_args, row, write_rows  # noqa: E402
+from protocol import fmt, median, parse_args, ratio, row, write_rows  # noqa: E402
 
 import rapidadapt as ra  # noqa: E402
 from rapidadapt.experiments import runs  # noqa: E402
@@ -78,16 +78,6 @@ def measure_all(spec: dict, rules: dict[str, dict]) -> dict[str, list[runs.Switc
             ours_result = r
     out[ADWIN] = adwin_measures(spec, ours_result)
     return out
-
-
-def ratio(theirs: float, ours: float):
-    if not (math.isfinite(theirs) and math.isfinite(ours)) or ours == 0:
-        return None
-    return theirs / ours
-
-
-def fmt(values) -> str:
-    return ", ".join("never" if math.isinf(v) else f"{v:g}" for v in values)
 
 
 def scenario_rows(label: str, teacher: str, by_rule: dict[str, list[runs.SwitchMeasure]]) -> list[dict]:

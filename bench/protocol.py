@@ -54,6 +54,18 @@ def median(values) -> float:
     return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
 
 
+def ratio(theirs: float, ours: float):
+    """theirs / ours, or None where either is infinite (never) or ours is 0."""
+    if not (math.isfinite(theirs) and math.isfinite(ours)) or ours == 0:
+        return None
+    return theirs / ours
+
+
+def fmt(values) -> str:
+    """Per-switch values for a note: 'never' for infinite ones."""
+    return ", ".join("never" if math.isinf(v) else f"{v:g}" for v in values)
+
+
 def write_rows(rows: list[dict], path: Path) -> None:
     for r in rows:
         missing = [f for f in FIELDS if f not in r]
