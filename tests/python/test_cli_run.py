@@ -1,10 +1,8 @@
 """`rapidadapt run`: end to end, its figures from its own log, determinism, and bad input."""
 import json
 import math
-import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -13,7 +11,6 @@ from rapidadapt.cli import main
 from rapidadapt.commands.run_command import finite_or_none
 from rapidadapt.experiments import runs
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def _switches(spec, log, kept):
@@ -112,9 +109,9 @@ def test_unknown_scenario_and_out_as_file(tmp_path, capsys):
 
 
 def test_help_and_exit_status_in_a_subprocess(tmp_path):
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "python"), os.environ.get("PYTHONPATH", "")])}
+    # the rapidadapt this Python imports (the installed package in CI; PYTHONPATH in a dev tree)
     proc = subprocess.run([sys.executable, "-m", "rapidadapt", "run", "nope_scenario", "--out", str(tmp_path / "x")],
-                          capture_output=True, text=True, env=env, timeout=60)
+                          capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert proc.stderr.startswith("rapidadapt: error:") and "preference_corridor" in proc.stderr
     with pytest.raises(SystemExit) as e:
