@@ -12,7 +12,6 @@ from rapidadapt.commands.run_command import finite_or_none
 from rapidadapt.experiments import runs
 
 
-
 def _switches(spec, log, kept):
     return [finite_or_none(s.__dict__) for s in runs.measure(spec, log, kept)]
 
