@@ -172,6 +172,7 @@ World& World::operator=(World&&) noexcept = default;
 void World::reset(std::uint64_t seed) {
   seed_ = seed;
   time_ = 0.0;
+  time_carry_ = 0.0;
   trail_head_ = trail_size_ = 0;
   sensors_.reseed(mix_seed(seed, 0x5e115e5ULL));
   physics_ = std::make_unique<Physics>();
@@ -242,7 +243,12 @@ void World::advance(double dt) {
   const int steps = std::max(1, static_cast<int>(n));
   const float h = float(dt / steps);
   for (int k = 0; k < steps; ++k) step(h);
-  time_ += dt;
+  // Compensated (Kahan) summation: plain += makes 1500 steps of 0.05 s come to 74.99999999999788,
+  // and a schedule that switches at t >= 75 would switch a tick late.
+  const double y = dt - time_carry_;
+  const double sum = time_ + y;
+  time_carry_ = (sum - time_) - y;
+  time_ = sum;
   record_trail();
   sense();
 }

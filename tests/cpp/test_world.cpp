@@ -220,3 +220,13 @@ TEST_CASE("a wanderer bounces straight back off a wall it meets head-on") {
   CHECK(std::abs(std::abs(w.wanderers()[0].theta) - kPi) < 1e-3);
   CHECK(std::abs(w.wanderers()[0].y - 2.0) < 1e-3);
 }
+
+TEST_CASE("simulated time does not drift: 1500 periods of 0.05 s are 75 s exactly") {
+  World w(find_arena("t_junction"));
+  for (int k = 0; k < 1500; ++k) w.advance(0.05);
+  CHECK(w.time() == 75.0);  // a schedule switching at t >= 75 switches on this tick, not the next
+  for (int k = 0; k < 72000 - 1500; ++k) w.advance(0.05);
+  CHECK(w.time() == 3600.0);
+  w.reset(1);
+  CHECK(w.time() == 0.0);
+}

@@ -124,6 +124,7 @@ class World {
   Behavior command_;
   int current_ = -1;
   double time_ = 0.0;
+  double time_carry_ = 0.0;  // the rounding error time_ still owes (compensated summation)
   std::vector<double> ranges_;
   std::vector<int> states_;
   std::vector<Point> trail_;  // ring buffer
