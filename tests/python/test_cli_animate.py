@@ -1,6 +1,6 @@
-"""`rapidadapt animate`: a GIF of the world and Bel(B), the same for a seed; mp4 without imageio is a
-clear error."""
-import importlib.util
+"""`rapidadapt animate`: a GIF or MP4 of the world and Bel(B), the same for a seed; mp4 without
+imageio is a clear error."""
+import sys
 
 import numpy as np
 import pytest
@@ -32,8 +32,19 @@ def test_the_bars_show_belief():
     assert blue > 0 and orange == 0 and 0.4 * blue < green < 0.6 * blue
 
 
-@pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is not None, reason="imageio-ffmpeg is installed")
-def test_mp4_without_imageio_is_a_clear_error(tmp_path, capsys):
+def test_mp4_is_written(tmp_path, capsys):
+    assert main(["animate", "policy_static", "--duration", "2", "--fps", "5", "--format", "mp4",
+                 "--out", str(tmp_path / "m")]) == 0
+    data = (tmp_path / "m" / "policy_static.mp4").read_bytes()
+    assert data[4:8] == b"ftyp" and len(data) > 2000  # an MP4 container with frames in it
+    import imageio.v2 as imageio
+
+    with imageio.get_reader(tmp_path / "m" / "policy_static.mp4") as reader:
+        assert sum(1 for _ in reader) == 10
+
+
+def test_mp4_without_imageio_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import now fails as if not installed
     assert main(["animate", "policy_static", "--format", "mp4", "--out", str(tmp_path / "m")]) == 2
     err = capsys.readouterr().err
     assert "pip install imageio imageio-ffmpeg" in err and "gif" in err
