@@ -135,7 +135,7 @@ def preference_corridor(ctx: Context) -> Section:
         Row(f"rapidness ({interval:.0f} s between changes)", ", ".join(_rapid(x) for x in rap), "20",
             "Ours adapts after 12 contradicting data (0.6 s at 20 Hz): the `decision` criterion and liveness guard "
             "(DESIGN 4.3) replace the thesis' literal E_j test, which locks out a third behavior. The thesis' 3.75 s "
-            "matches neither its Table 3.1 rate nor ours."),
+            "is its Table 3.1 entry for θ = 1e-6, Δ = 0.5; see table-3.1 for ours over that grid."),
         Row("kept data (bounded)", f"{r.kept.max():.0f} at most", "small, flat (Fig. 3.17)", ""),
         Row("time to P(new) ≥ 0.95", _fmt(r.switches[0].reach_95_s), "reached (Fig. 3.19)",
             "The default `mean` estimator caps P at (1+22)/(3+22) = 0.92; the thesis' n_j/Σn (`estimator: ml`) "
@@ -314,6 +314,19 @@ def _own_actions(spec: dict[str, Any], ctx: Context) -> dict[str, float]:
             "informative_agree_previous": float(np.mean(action[informative] == alternative[informative])) if informative.any() else math.nan}
 
 
+def late_agreement(r: RunResult) -> list[float]:
+    """Per switch: how often the robot's choice was the new policy's on the informative ticks of
+    the last third of the period (how far it got, adapted or not)."""
+    log = r.log
+    predicted, intended, alternative = (np.asarray(log[k]) for k in ("predicted", "intended", "alternative"))
+    out = []
+    for p in periods(r.spec, len(predicted))[1:]:
+        late = slice(p.end - (p.end - p.begin) // 3, p.end)
+        informative = (intended[late] != alternative[late]) & (alternative[late] >= 0)
+        out.append(float(np.mean(predicted[late][informative] == intended[late][informative])) if informative.any() else math.nan)
+    return out
+
+
 def representation_check(r: RunResult) -> dict[str, float]:
     """Can a rule hold the last policy at all? A fresh learner per rule is given only the
     demonstrations of the last policy's periods (no switch to follow); then its choice is compared
@@ -352,9 +365,10 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
     none = run_spec(with_overrides(spec, forget="none"))
     own = _own_actions(spec, ctx)
     held = representation_check(r)
+    late, late_none = late_agreement(r), late_agreement(none)
     adapt = [s.adaptation_s for s in r.switches]
     figures = {"switches": _switch_figures(r), "forget_none_switches": _switch_figures(none), "own_actions": own,
-               "representation_check": held,
+               "representation_check": held, "late_agreement": late, "late_agreement_forget_none": late_none,
                "collisions": int(np.asarray(r.log["collisions"])[-1])}
     rows = [
         Row(f"policy adaptation after {s.to}", _fmt(s.adaptation_s), "a few trials",
@@ -362,6 +376,10 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
             "in every later window of 20.") for s in r.switches]
     rows.append(Row("rapidness", ", ".join(_rapid(s.rapidness) for s in r.switches), "0.66",
                     "The thesis' 0.66 means adaptation took 1.5 switch intervals; ours switches after 60 s."))
+    rows.append(Row("agreement with the new policy, informative ticks of each period's last third",
+                    ", ".join(f"{100 * a:.0f} %" for a in late) + " (forget='none': " +
+                    ", ".join(f"{100 * a:.0f} %" for a in late_none) + ")", "—",
+                    "How far the robot got, adapted or not."))
     rows.append(Row("with forget='none' in the proposition stores", ", ".join(_fmt(s.adaptation_s) for s in none.switches),
                     "—", "DESIGN 4.6's open question: eviction on a switch is what makes the policy stores adapt fast."))
     rows.append(Row("robot's own actions after the switch (user lets go half the time)",
