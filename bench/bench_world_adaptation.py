@@ -31,16 +31,10 @@ TEACHERS = {"clean teacher": 0.0, "5 % noisy teacher": 0.05}
 TARGET_ADAPTATION_S = 0.6
 
 
-def largest_store(result: runs.RunResult) -> int:
-    if result.store_counts is not None:
-        return int(max(2, result.store_counts.sum(axis=-1).max()))
-    return int(max(2, np.nanmax(result.kept)))
-
-
 def tuned_rules(spec: dict) -> dict[str, dict]:
     ours = runs.run_spec(spec)
     ours_adapt = median([s.adaptation_s for s in ours.switches])
-    n = largest_store(ours)
+    n = runs.largest_store(ours)
     lo, hi = 0.5, 0.9999  # adaptation grows with decay: the largest decay at most as slow as ours
     for _ in range(14):
         mid = 0.5 * (lo + hi)
@@ -121,10 +115,7 @@ def main() -> None:
     for label, builtin in SCENARIOS.items():
         base = runs.load_spec(builtin)
         if args.quick:
-            base = runs.with_overrides(base, duration_s=base["duration_s"] * 0.2)
-            factor = 0.2
-            base["teacher"]["schedule"] = [[int(w * factor) if base["teacher"]["kind"] == "policy" else w * factor, what]
-                                           for w, what in base["teacher"]["schedule"]]
+            base = runs.scaled(base, 0.2)
         rules = tuned_rules(base)
         for teacher, error in TEACHERS.items():
             spec = dict(base, teacher=dict(base["teacher"], error_rate=error))

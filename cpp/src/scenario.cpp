@@ -139,7 +139,7 @@ std::string ScenarioSpec::to_json() const {
     const char* names[] = {"forward", "left", "right"};
     for (const auto& [t, b] : teacher.preference_schedule) schedule.push_back({t, b >= 0 && b < 3 ? names[b] : "forward"});
   }
-  const json j = {
+  json j = {
       {"name", name}, {"arena", arena}, {"seed", seed}, {"rate_hz", rate_hz}, {"duration_s", duration_s},
       {"pacing", to_string(pacing)}, {"overrun", to_string(overrun)},
       {"robot", {{"speed", world.speed}, {"turn_rate_deg", world.turn_rate_deg}, {"turn_speed", world.turn_speed}}},
@@ -149,9 +149,8 @@ std::string ScenarioSpec::to_json() const {
                    {"episode_timeout", teacher.episode_timeout}, {"duty", {teacher.duty_period, teacher.duty_on}},
                    {"error_rate", teacher.error_rate}}},
       {"learner", {{"kind", learner}, {"behaviors", behaviors}, {"rule", rule_to_json(rule)}}}};
-  json out = j;
-  if (teacher.kind == "preference") out["teacher"]["teaches"] = to_string(teacher.teaches);
-  return out.dump(1);
+  if (teacher.kind == "preference") j["teacher"]["teaches"] = to_string(teacher.teaches);
+  return j.dump(1);
 }
 
 ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source) {

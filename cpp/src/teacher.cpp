@@ -23,7 +23,7 @@ std::optional<int> Teacher::command(double t, const World& world) {
     return other >= x ? other + 1 : other;
   };
   if (labels()) {
-    if (const std::optional<int> l = label(t, world, *b)) last_demonstration_ = falsify(*l);
+    if (const std::optional<int> l = label(t, world)) last_demonstration_ = falsify(*l);
     return b;
   }
   last_demonstration_ = falsify(*b);
@@ -129,7 +129,7 @@ std::optional<int> PreferenceTeacher::decide(double t, const World& world) {
   return World::kForward;
 }
 
-std::optional<int> PreferenceTeacher::label(double t, const World& world, int /*command*/) {
+std::optional<int> PreferenceTeacher::label(double t, const World& world) {
   if (teaches_ == PreferenceTeaching::stated) return preference(t);
   const Pose p = world.pose();
   for (const Region& r : world.arena().regions) {
@@ -209,7 +209,7 @@ int PolicyTeacher::act(Policy policy, const World& world, double near, double fr
   }
   if (!any) return World::kForward;
   const int side = heavier_side(ranges, mounts, near);
-  if (policy == Policy::avoid) return side > 0 ? World::kRight : side < 0 ? World::kLeft : World::kRight;  // tie: keep right
+  if (policy == Policy::avoid) return side < 0 ? World::kLeft : World::kRight;  // balanced: keep right
   if (front) return World::kForward;
   return side > 0 ? World::kLeft : side < 0 ? World::kRight : World::kForward;  // tie: the target is straight ahead
 }

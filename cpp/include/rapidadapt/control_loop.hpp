@@ -3,7 +3,8 @@
 //
 // One tick: the world's current sensor states s; the teacher's command o (or none) and its
 // demonstration d (o itself unless the teacher labels otherwise, see Teacher); if d, the learner
-// observes (s, d); Bel = learner's posterior(s); the action is o when commanded, else argmax Bel; the world applies it and advances one control period (fixed physics sub-steps);
+// observes (s, d); Bel = learner's posterior(s); the action is o when commanded, else argmax Bel;
+// the world applies it and advances one control period (fixed physics sub-steps);
 // a finished trial puts the robot back at the start; the tick is recorded in the log.
 // After construction a tick allocates nothing and does no I/O.
 //

@@ -56,9 +56,9 @@ class Teacher {
   virtual std::optional<int> decide(double t, const World& world) = 0;
   // The previous preference's or policy's answer for the current state; -1 if there is none.
   virtual int alternative(double /*t*/, const World& /*world*/) { return -1; }
-  // A label other than the command, for the learner (called only while teaching); nothing when the
-  // command itself is the demonstration. `command` is the decided command before any error.
-  virtual std::optional<int> label(double /*t*/, const World& /*world*/, int /*command*/) { return std::nullopt; }
+  // When labels(): the datum for the learner instead of the command (called only while teaching);
+  // nothing: no datum this tick.
+  virtual std::optional<int> label(double /*t*/, const World& /*world*/) { return std::nullopt; }
   // True when label() replaces the command as the demonstration.
   virtual bool labels() const { return false; }
 
@@ -104,7 +104,7 @@ class PreferenceTeacher : public Teacher {
 
  protected:
   std::optional<int> decide(double t, const World& world) override;
-  std::optional<int> label(double t, const World& world, int command) override;
+  std::optional<int> label(double t, const World& world) override;
   bool labels() const override { return teaches_ != PreferenceTeaching::route; }
 
  private:

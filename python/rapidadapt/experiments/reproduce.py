@@ -14,7 +14,8 @@ import numpy as np
 
 from .. import _core as core
 from . import plots
-from .runs import RunResult, load_spec, periods, rule_label, run_spec, with_overrides, write_log_csv
+from .runs import (RunResult, largest_store, load_spec, periods, rule_label, run_spec, scaled, with_overrides,
+                   write_log_csv)
 
 
 @dataclasses.dataclass
@@ -75,14 +76,7 @@ def _write_run(result: RunResult, ctx: Context, stem: str) -> list[Path]:
 def _shorten(spec: dict[str, Any], ctx: Context, factor: float = 0.2) -> dict[str, Any]:
     """Short mode: the schedule and duration scaled down (preference schedules are in seconds,
     policy schedules in steps)."""
-    if not ctx.short:
-        return spec
-    spec = dict(spec, duration_s=spec["duration_s"] * factor)
-    teacher = dict(spec["teacher"])
-    teacher["schedule"] = [[int(w * factor) if teacher["kind"] == "policy" else w * factor, what]
-                           for w, what in teacher["schedule"]]
-    spec["teacher"] = teacher
-    return spec
+    return scaled(spec, factor) if ctx.short else spec
 
 
 # ---------------------------------------------------------------- preference experiments (3.6)
@@ -418,10 +412,7 @@ BASELINE_SCENARIOS = ("preference_tjunction", "preference_corridor", "preference
 def baseline_rules(spec: dict[str, Any], significance: RunResult) -> list[dict[str, Any]]:
     """KeepAll; Window(n) holding as much as the significance rule's largest store; Forgetting with
     the matching memory 1 - 1/n."""
-    if significance.store_counts is not None:
-        n = int(max(2, significance.store_counts.sum(axis=-1).max()))
-    else:
-        n = int(max(2, np.nanmax(significance.kept)))
+    n = largest_store(significance)
     return [{"kind": "keep_all"}, {"kind": "window", "n": n}, {"kind": "forgetting", "decay": round(1 - 1 / n, 4)}]
 
 

@@ -92,6 +92,16 @@ def with_overrides(spec: Mapping[str, Any], *, seed: int | None = None, duration
     return out
 
 
+def scaled(spec: Mapping[str, Any], factor: float) -> dict[str, Any]:
+    """The scenario with its duration and schedule scaled by `factor` (preference schedules are in
+    seconds, policy schedules in steps)."""
+    out = copy.deepcopy(dict(spec))
+    out["duration_s"] = out["duration_s"] * factor
+    policy = out["teacher"]["kind"] == "policy"
+    out["teacher"]["schedule"] = [[int(w * factor) if policy else w * factor, what] for w, what in out["teacher"]["schedule"]]
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class Period:
     """One teaching period [begin, end) in ticks, during which the user wants `label` (preference
@@ -139,10 +149,6 @@ def _seconds(ticks: int, rate: float) -> float:
     return math.inf if ticks < 0 else ticks / rate
 
 
-def _column(log: Mapping[str, np.ndarray], name: str) -> np.ndarray:
-    return np.ascontiguousarray(log[name])
-
-
 def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.ndarray | None = None) -> list[SwitchMeasure]:
     """Per switch (every period but the first), the measures of DESIGN 9 from the log alone.
     `kept`, if given, is the learner's stored data per tick."""
@@ -152,11 +158,14 @@ def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.nda
     policy = spec["teacher"]["kind"] == "policy"
     prior = np.asarray(log["prior"], dtype=float)
     choice = np.ascontiguousarray(prior.argmax(axis=1).astype(np.int32))
-    predicted = _column(log, "predicted").astype(np.int32)
-    intended = _column(log, "intended").astype(np.int32)
-    alternative = _column(log, "alternative").astype(np.int32)
-    demonstrated = _column(log, "demonstrated").astype(np.int32)
+    predicted = np.asarray(log["predicted"], dtype=np.int32)
+    intended = np.asarray(log["intended"], dtype=np.int32)
+    alternative = np.asarray(log["alternative"], dtype=np.int32)
+    demonstrated = np.asarray(log["demonstrated"], dtype=np.int32)
     teaching = np.asarray(log["teaching"], dtype=bool)
+    belief = np.asarray(log["belief"], dtype=float)
+    # policies: Bel of the behavior the user wants at each tick
+    p_wanted = np.ascontiguousarray(belief[np.arange(n), np.clip(intended, 0, belief.shape[1] - 1)])
     out = []
     for k in range(1, len(ps)):
         p = ps[k]
@@ -164,9 +173,6 @@ def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.nda
         half = (p.begin + p.end) // 2
         if policy:
             adapt_t = core.policy_adaptation_ticks(predicted, intended, alternative, p.begin, p.end)
-            belief = np.asarray(log["belief"], dtype=float)
-            wanted = np.clip(intended, 0, belief.shape[1] - 1)
-            p_wanted = np.ascontiguousarray(belief[np.arange(n), wanted])
             reach_t = core.ticks_to_reach(p_wanted, p.begin, p.end, 0.95)
             settle_t = -1
             wrong = int(np.count_nonzero(predicted[half:p.end] != intended[half:p.end]))
@@ -199,6 +205,14 @@ class RunResult:
     cpt_times: np.ndarray | None = None  # policies: when the CPTs were sampled (s)
     cpts: np.ndarray | None = None       # policies: samples x sensors x behaviors x states
     store_counts: np.ndarray | None = None  # policies: samples x sensors x states x behaviors (kept data)
+
+
+def largest_store(result: "RunResult") -> int:
+    """The most data one store of the run's learner held (at least 2): the size a Window(n)
+    baseline needs to store as much."""
+    if result.store_counts is not None:
+        return int(max(2, result.store_counts.sum(axis=-1).max()))
+    return int(max(2, np.nanmax(result.kept)))
 
 
 def preference_counts(spec: Mapping[str, Any], log: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
