@@ -19,10 +19,13 @@ find_package(Boost 1.71 REQUIRED CONFIG COMPONENTS headers)   # Boost.Math: regu
 find_package(nlohmann_json 3.9 REQUIRED)
 
 # One C++ library holds all logic; the module, the executable and the tests are thin users of it.
+# Subsystems, each a folder of cpp/include/rapidadapt/ and cpp/src/ (design.md §2): common,
+# learning, network, world, loop. Private helper headers live beside their sources (cpp/src).
 file(GLOB_RECURSE RAPIDADAPT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(rapidadapt STATIC ${RAPIDADAPT_SOURCES})
 add_library(rapidadapt::rapidadapt ALIAS rapidadapt)
-target_include_directories(rapidadapt PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+target_include_directories(rapidadapt PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include
+                                      PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(rapidadapt
   PUBLIC Eigen3::Eigen box2d::box2d
   PRIVATE Boost::headers nlohmann_json::nlohmann_json)
@@ -42,14 +45,21 @@ if(RAPIDADAPT_PYTHON)
   file(GLOB RAPIDADAPT_BINDINGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bindings/*.cpp)
   pybind11_add_module(_core ${RAPIDADAPT_BINDINGS})
   target_link_libraries(_core PRIVATE rapidadapt)
+  # The benchmarks' timing kernels: a module of their own, not part of the library or of _core.
+  file(GLOB RAPIDADAPT_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/cpp/*.cpp)
+  pybind11_add_module(_bench ${RAPIDADAPT_BENCH_SOURCES} ${PROJECT_SOURCE_DIR}/bindings/arrays.cpp)
+  target_include_directories(_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench/cpp ${PROJECT_SOURCE_DIR}/bindings)
+  target_link_libraries(_bench PRIVATE rapidadapt)
   if(RAPIDADAPT_DEV_INPLACE)
-    add_custom_command(TARGET _core POST_BUILD
-      COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_core> ${PROJECT_SOURCE_DIR}/python/rapidadapt/)
+    foreach(module _core _bench)
+      add_custom_command(TARGET ${module} POST_BUILD
+        COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:${module}> ${PROJECT_SOURCE_DIR}/python/rapidadapt/)
+    endforeach()
   endif()
 endif()
 
 if(SKBUILD)
-  install(TARGETS _core LIBRARY DESTINATION rapidadapt)
+  install(TARGETS _core _bench LIBRARY DESTINATION rapidadapt)
   install(TARGETS rapidadapt-run RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/arenas/ DESTINATION rapidadapt/arenas FILES_MATCHING PATTERN "*.json")
 endif()
@@ -59,10 +69,12 @@ if(RAPIDADAPT_TESTS)
   find_package(doctest 2.4 REQUIRED)
   add_library(rapidadapt_doctest_main OBJECT ${PROJECT_SOURCE_DIR}/tests/cpp/doctest_main.cpp)
   target_link_libraries(rapidadapt_doctest_main PUBLIC doctest::doctest)
-  file(GLOB RAPIDADAPT_CPP_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  # tests/cpp/<subsystem>/test_<concept>.cpp, named after the header it checks.
+  file(GLOB_RECURSE RAPIDADAPT_CPP_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
   foreach(test_source ${RAPIDADAPT_CPP_TESTS})
     get_filename_component(test_name ${test_source} NAME_WE)
     add_executable(${test_name} ${test_source})
+    target_include_directories(${test_name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
     target_link_libraries(${test_name} PRIVATE rapidadapt rapidadapt_doctest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${test_name} PRIVATE RAPIDADAPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_test(NAME ${test_name} COMMAND ${test_name})

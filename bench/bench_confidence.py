@@ -18,7 +18,7 @@ from protocol import median, parse_args, row, write_rows  # noqa: E402
 from timing import paired_blocks  # noqa: E402
 
 import rapidadapt as ra  # noqa: E402
-from rapidadapt import _core  # noqa: E402
+from rapidadapt import _bench, _core  # noqa: E402
 
 M = 3
 U = 0.5
@@ -62,7 +62,7 @@ def scipy_scalar_change(alpha: np.ndarray, j: np.ndarray, u: float) -> list[floa
 def time_regime(name, alpha, j, blocks, cpp_repeats, scalar_rows):
     """Two tables: from C++ (timing kernel), and from Python (ours batched vs scipy)."""
     n = alpha.shape[0]
-    cpp = [_core._time_confidence_change_ns(alpha, j, U, cpp_repeats) for _ in range(blocks)]
+    cpp = [_bench.time_confidence_change_ns(alpha, j, U, cpp_repeats) for _ in range(blocks)]
     cpp_bench = f"confidence change from C++, {name}"
     rows = [
         row(cpp_bench, "rapidadapt C++, per evaluation (m = 3)", "ns", cpp, 1.0, f"<= {CPP_TARGET_NS:g} ns",

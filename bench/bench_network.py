@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from protocol import row, write_rows  # noqa: E402
 
 import rapidadapt as ra
-from rapidadapt import _core
+from rapidadapt import _bench, _core
 
 FULL = dict(blocks=7, cpp_rows=2000, cpp_repeats=50, call_rows=2000, batch_rows=100_000,
             numpy_call_rows=2000, numpy_batch_rows=100_000, pgmpy_rows=30, agrum_rows=500,
@@ -288,7 +288,7 @@ def bench_network(title, spec, cfg, prefix):
     samples = {k: [] for k in ["ours, C++"] + list(per_call) + list(batch_rows)}
     cpp_rows = states[:c("cpp_rows")]
     for _ in range(cfg["blocks"]):
-        samples["ours, C++"].append(_core._bench_single_queries(net, target, names, cpp_rows, c("cpp_repeats")) / 1e3)
+        samples["ours, C++"].append(_bench.time_single_queries(net, target, names, cpp_rows, c("cpp_repeats")) / 1e3)
         for label, call in per_call.items():
             samples[label].append(time_rows(call, states[:rows_for[label]]))
         samples["ours, Python batch"].append(time_batch(query, big[:batch_rows["ours, Python batch"]]))

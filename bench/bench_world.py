@@ -2,7 +2,7 @@
 
 Three sides drive the same run (static_obstacle, the robot 40 ticks forward then 20 turning left,
 over and over; it meets walls and the obstacle):
-  cpp     ours, timed inside C++ (rapidadapt.time_world_ticks): no Python in the figure
+  cpp     ours, timed inside C++ (rapidadapt._bench.time_world_ticks): no Python in the figure
   python  ours from Python: world.apply(b); world.advance(0.05); world.ranges()
   pybox2d the same world built in pybox2d (PyPI "box2d"): edges, a bullet box body, velocity set
           before each sub-step, 8 RayCast calls with a callback that skips the robot
@@ -26,6 +26,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from protocol import row, write_rows  # noqa: E402
 import rapidadapt as ra
+from rapidadapt import _bench
 
 DT = 0.05
 ARENA = "static_obstacle"
@@ -38,8 +39,8 @@ def pattern(k: int) -> int:
 
 def time_cpp(ticks: int) -> float:
     world = ra.World(ARENA, config=CONFIG)
-    ra.time_world_ticks(world, 200, DT)  # warm-up: Box2D fills its pools
-    return ra.time_world_ticks(world, ticks, DT) / 1e3
+    _bench.time_world_ticks(world, 200, DT)  # warm-up: Box2D fills its pools
+    return _bench.time_world_ticks(world, ticks, DT) / 1e3
 
 
 def time_python(ticks: int) -> float:

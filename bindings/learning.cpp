@@ -8,13 +8,13 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
-#include "rapidadapt/belief_network.hpp"
-#include "rapidadapt/checkpoint.hpp"
-#include "rapidadapt/confidence.hpp"
-#include "rapidadapt/evidence_store.hpp"
-#include "rapidadapt/measures.hpp"
-#include "rapidadapt/policy_learner.hpp"
-#include "rapidadapt/preference_learner.hpp"
+#include "rapidadapt/network/belief_network.hpp"
+#include "rapidadapt/loop/checkpoint.hpp"
+#include "rapidadapt/learning/confidence.hpp"
+#include "rapidadapt/learning/evidence_store.hpp"
+#include "rapidadapt/learning/measures.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
 
 namespace py = pybind11;
 
@@ -339,7 +339,7 @@ void bind_measures(py::module_& m) {
 
 }  // namespace
 
-void bind_core(py::module_& m) {
+void bind_learning(py::module_& m) {
   m.def("confidence", &confidence_py, py::arg("alpha"), py::arg("u"),
         "C_k = P(w_k >= 1 - u) under Dir(alpha), for every k; alpha of shape (m,) or (N, m).");
   m.def("confidence_change", &confidence_change_py, py::arg("alpha"), py::arg("j"), py::arg("u"),

@@ -3,8 +3,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "rapidadapt/control_loop.hpp"
-#include "rapidadapt/run.hpp"
+#include "rapidadapt/loop/control_loop.hpp"
+#include "rapidadapt/loop/run.hpp"
 
 namespace py = pybind11;
 

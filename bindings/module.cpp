@@ -1,12 +1,11 @@
 #include "bindings.hpp"
-#include "rapidadapt/version.hpp"
+#include "rapidadapt/common/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "rapidadapt C++ core (thin bindings; all logic lives in the C++ library)";
   m.attr("__version__") = rapidadapt::version();
-  rapidadapt::bindings::bind_core(m);
+  rapidadapt::bindings::bind_learning(m);
   rapidadapt::bindings::bind_network(m);
   rapidadapt::bindings::bind_world(m);
   rapidadapt::bindings::bind_loop(m);
-  rapidadapt::bindings::bind_bench(m);
 }

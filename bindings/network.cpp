@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 namespace py = pybind11;
 
@@ -209,19 +209,6 @@ void bind_network(py::module_& m) {
       .def("__repr__", [](const Net& net) {
         return "<BeliefNetwork with " + std::to_string(net.size()) + " variables>";
       });
-
-  m.def("_bench_single_queries",
-        [](Net& net, const std::string& target, const std::vector<std::string>& observed,
-           const py::object& states_in, int repeats) {
-          const States states = as_states(states_in);
-          const BeliefQuery q = net.make_query(target, observed);
-          if (states.ndim() != 2 || states.shape(1) != static_cast<py::ssize_t>(q.observed.size())) {
-            throw py::value_error("states must have shape (N, len(observed))");
-          }
-          return time_single_queries(net, q, states.data(), states.shape(0), repeats);
-        },
-        py::arg("net"), py::arg("target"), py::arg("observed"), py::arg("states"), py::arg("repeats"),
-        "Benchmark support: mean ns per query of the C++ per-query API (no Python in the loop).");
 }
 
 }  // namespace rapidadapt::bindings

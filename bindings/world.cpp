@@ -9,13 +9,12 @@
 #include <variant>
 
 #include "bindings.hpp"
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/discretizer.hpp"
-#include "rapidadapt/range_sensors.hpp"
-#include "rapidadapt/render.hpp"
-#include "rapidadapt/teacher.hpp"
-#include "rapidadapt/world.hpp"
-#include "rapidadapt/world_timing.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/world/discretizer.hpp"
+#include "rapidadapt/world/range_sensors.hpp"
+#include "rapidadapt/world/render.hpp"
+#include "rapidadapt/loop/teacher.hpp"
+#include "rapidadapt/world/world.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -307,9 +306,6 @@ void bind_world_class(py::module_& m) {
            },
            "scale"_a = 60.0, "margin"_a = 8, "rays"_a = true, "trail"_a = true, "regions"_a = true,
            "RGB image (H, W, 3) uint8 of arena, robot, rays and trail.");
-
-  m.def("time_world_ticks", &time_world_ticks, "world"_a, "ticks"_a, "dt"_a = 0.05,
-        "Nanoseconds per world tick (apply + advance(dt)), timed in a C++ loop.");
 }
 
 void bind_teachers(py::module_& m) {

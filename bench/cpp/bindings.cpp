@@ -1,24 +1,52 @@
-// Timing kernels for bench/ (leading underscore: not public API). Thin: the loops live in
-// cpp/src/core_timing.cpp.
+// rapidadapt._bench: the timing kernels bench/ uses (not part of the library a user links, nor of
+// rapidadapt._core). Thin: the timed loops live in C++ beside this file, so a figure holds no
+// binding or interpreter overhead.
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "bindings.hpp"
-#include "rapidadapt/core_timing.hpp"
+#include "core_timing.hpp"
+#include "network_timing.hpp"
+#include "world_timing.hpp"
 
 namespace py = pybind11;
+using namespace pybind11::literals;
 
-namespace rapidadapt::bindings {
-void bind_bench(py::module_& m) {
-  m.def("_time_confidence_change_ns",
+PYBIND11_MODULE(_bench, m) {
+  using namespace rapidadapt;
+  m.doc() = "Timing kernels for bench/ (loops run inside C++; not public API).";
+  // Importing _core registers World and BeliefNetwork, which these functions take.
+  py::module_::import("rapidadapt._core");
+
+  m.def("time_confidence_change_ns",
         [](const py::handle& alpha, const py::handle& j, double u, int repeats) {
-          const RowMatrixXd a = float_matrix(alpha, "alpha");
-          const Eigen::VectorXi js = int_vector(j, "j");
+          const bindings::RowMatrixXd a = bindings::float_matrix(alpha, "alpha");
+          const Eigen::VectorXi js = bindings::int_vector(j, "j");
           py::gil_scoped_release release;
           return time_confidence_change_ns(a, js, u, repeats);
         },
-        py::arg("alpha"), py::arg("j"), py::arg("u"), py::arg("repeats"),
+        "alpha"_a, "j"_a, "u"_a, "repeats"_a,
         "ns per evaluation (one row of alpha (N, m) -> its full change vector), timed inside C++.");
-  m.def("_timing_sink", &timing_sink, "Sum of every kernel's results (keeps the work observable).");
+  m.def("timing_sink", &timing_sink, "Sum of every kernel's results (keeps the work observable).");
+
+  m.def("time_world_ticks", &time_world_ticks, "world"_a, "ticks"_a, "dt"_a = 0.05,
+        "Nanoseconds per world tick (apply + advance(dt)), timed in a C++ loop.");
+
+  m.def("time_single_queries",
+        [](BeliefNetwork& net, const std::string& target, const std::vector<std::string>& observed,
+           const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& states, int repeats) {
+          const BeliefQuery q = net.make_query(target, observed);
+          if (states.ndim() != 2 || states.shape(1) != static_cast<py::ssize_t>(q.observed.size())) {
+            throw py::value_error("states must have shape (N, len(observed))");
+          }
+          return time_single_queries(net, q, states.data(), states.shape(0), repeats);
+        },
+        "net"_a, "target"_a, "observed"_a, "states"_a, "repeats"_a,
+        "Mean ns per query of the C++ per-query API (no Python in the loop).");
 }
-}  // namespace rapidadapt::bindings

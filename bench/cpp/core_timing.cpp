@@ -1,10 +1,10 @@
-#include "rapidadapt/core_timing.hpp"
+#include "core_timing.hpp"
 
 #include <chrono>
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/learning/confidence.hpp"
 
 namespace rapidadapt {
 namespace {

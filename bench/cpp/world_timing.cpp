@@ -1,4 +1,4 @@
-#include "rapidadapt/world_timing.hpp"
+#include "world_timing.hpp"
 
 #include <chrono>
 #include <stdexcept>

@@ -3,7 +3,7 @@
 // Python in it. One tick = apply(behavior) + advance(dt): the physics sub-steps and one ray cast
 // per sensor. Behaviors follow a fixed pattern (40 ticks forward, then 20 turning left), the same
 // pattern the Python and pybox2d sides of the benchmark drive.
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/world.hpp"
 
 namespace rapidadapt {
 

@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/checkpoint.hpp"
-#include "rapidadapt/run.hpp"
-#include "rapidadapt/version.hpp"
+#include "rapidadapt/loop/checkpoint.hpp"
+#include "rapidadapt/loop/run.hpp"
+#include "rapidadapt/common/version.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "rapidadapt/geometry.hpp"
+#include "rapidadapt/world/geometry.hpp"
 
 namespace world_test {
 

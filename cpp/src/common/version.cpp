@@ -1,4 +1,4 @@
-#include "rapidadapt/version.hpp"
+#include "rapidadapt/common/version.hpp"
 
 namespace rapidadapt {
 const char* version() { return RAPIDADAPT_VERSION; }

@@ -1,4 +1,4 @@
-#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/learning/confidence.hpp"
 
 #include <array>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "rapidadapt/evidence_store.hpp"
+#include "rapidadapt/learning/evidence_store.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/learning/confidence.hpp"
 
 namespace rapidadapt {
 namespace {

@@ -1,4 +1,4 @@
-#include "rapidadapt/keeping_rule.hpp"
+#include "rapidadapt/learning/keeping_rule.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "rapidadapt/measures.hpp"
+#include "rapidadapt/learning/measures.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "rapidadapt/policy_learner.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
 
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/belief_network.hpp"
-#include "rapidadapt/confidence.hpp"
-#include "rapidadapt/estimator.hpp"
+#include "rapidadapt/network/belief_network.hpp"
+#include "rapidadapt/learning/confidence.hpp"
+#include "rapidadapt/learning/estimator.hpp"
 
 namespace rapidadapt {
 namespace {

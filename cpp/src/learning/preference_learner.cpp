@@ -1,7 +1,7 @@
-#include "rapidadapt/preference_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
 
-#include "rapidadapt/confidence.hpp"
-#include "rapidadapt/estimator.hpp"
+#include "rapidadapt/learning/confidence.hpp"
+#include "rapidadapt/learning/estimator.hpp"
 
 namespace rapidadapt {
 

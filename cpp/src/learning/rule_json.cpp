@@ -1,4 +1,4 @@
-#include "rule_json.hpp"
+#include "learning/rule_json.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -2,7 +2,7 @@
 // Keeping rules to and from JSON (private to the library: checkpoints and scenario files).
 #include <nlohmann/json.hpp>
 
-#include "rapidadapt/keeping_rule.hpp"
+#include "rapidadapt/learning/keeping_rule.hpp"
 
 namespace rapidadapt {
 

@@ -1,4 +1,4 @@
-#include "rapidadapt/checkpoint.hpp"
+#include "rapidadapt/loop/checkpoint.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <boost/crc.hpp>
 #include <nlohmann/json.hpp>
 
-#include "rule_json.hpp"
+#include "learning/rule_json.hpp"
 
 namespace rapidadapt {
 namespace {

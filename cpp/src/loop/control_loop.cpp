@@ -1,4 +1,4 @@
-#include "rapidadapt/control_loop.hpp"
+#include "rapidadapt/loop/control_loop.hpp"
 
 #include <algorithm>
 #include <cmath>

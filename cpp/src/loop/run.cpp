@@ -1,4 +1,4 @@
-#include "rapidadapt/run.hpp"
+#include "rapidadapt/loop/run.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rapidadapt/checkpoint.hpp"
-#include "rapidadapt/measures.hpp"
+#include "rapidadapt/loop/checkpoint.hpp"
+#include "rapidadapt/learning/measures.hpp"
 
 namespace rapidadapt {
 namespace {

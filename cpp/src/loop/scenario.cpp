@@ -1,4 +1,4 @@
-#include "rapidadapt/scenario.hpp"
+#include "rapidadapt/loop/scenario.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rapidadapt/arena.hpp"
-#include "rule_json.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "learning/rule_json.hpp"
 
 namespace rapidadapt {
 namespace {

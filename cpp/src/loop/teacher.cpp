@@ -1,4 +1,4 @@
-#include "rapidadapt/teacher.hpp"
+#include "rapidadapt/loop/teacher.hpp"
 
 #include <algorithm>
 #include <cmath>

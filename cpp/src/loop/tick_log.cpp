@@ -1,4 +1,4 @@
-#include "rapidadapt/tick_log.hpp"
+#include "rapidadapt/loop/tick_log.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,6 @@
 // Structure, validation and compilation of BeliefNetwork. The message passing itself lives in
 // belief_network_messages.cpp, queries in belief_network_query.cpp.
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 #include <algorithm>
 #include <atomic>

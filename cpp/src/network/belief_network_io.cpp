@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 namespace rapidadapt {
 namespace {

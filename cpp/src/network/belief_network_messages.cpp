@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 namespace rapidadapt {
 namespace {

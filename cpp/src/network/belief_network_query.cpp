@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 namespace rapidadapt {
 

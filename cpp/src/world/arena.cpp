@@ -1,4 +1,4 @@
-#include "rapidadapt/arena.hpp"
+#include "rapidadapt/world/arena.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "rapidadapt/discretizer.hpp"
+#include "rapidadapt/world/discretizer.hpp"
 
 #include <cmath>
 #include <stdexcept>

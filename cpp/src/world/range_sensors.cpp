@@ -1,4 +1,4 @@
-#include "rapidadapt/range_sensors.hpp"
+#include "rapidadapt/world/range_sensors.hpp"
 
 #include <box2d/box2d.h>
 

@@ -1,4 +1,4 @@
-#include "rapidadapt/render.hpp"
+#include "rapidadapt/world/render.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/world.hpp"
 
 #include <box2d/box2d.h>
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/rng.hpp"
+#include "rapidadapt/common/rng.hpp"
 
 namespace rapidadapt {
 namespace {

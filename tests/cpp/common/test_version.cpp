@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "rapidadapt/version.hpp"
+#include "rapidadapt/common/version.hpp"
 
 TEST_CASE("the library version is the one CMakeLists.txt declares") {
   std::ifstream in(std::string(RAPIDADAPT_SOURCE_DIR) + "/CMakeLists.txt");

@@ -6,7 +6,7 @@
 
 #include <boost/math/special_functions/beta.hpp>
 
-#include "rapidadapt/confidence.hpp"
+#include "rapidadapt/learning/confidence.hpp"
 
 using namespace rapidadapt;
 

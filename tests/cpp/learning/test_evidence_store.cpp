@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "rapidadapt/evidence_store.hpp"
+#include "rapidadapt/learning/evidence_store.hpp"
 
 using namespace rapidadapt;
 

@@ -4,8 +4,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "rapidadapt/policy_learner.hpp"
-#include "rapidadapt/preference_learner.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
 
 using namespace rapidadapt;
 
@@ -129,7 +129,7 @@ TEST_CASE("policy learner bad input") {
   CHECK_THROWS_AS(learner.store(0, 2), std::invalid_argument);
 }
 
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 TEST_CASE("the learner's fast posterior equals the general belief-network engine to 1e-12") {
   const std::vector<int> cards{2, 3, 2, 2, 4, 2, 2, 2};

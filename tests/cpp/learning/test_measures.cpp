@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "rapidadapt/measures.hpp"
+#include "rapidadapt/learning/measures.hpp"
 
 using namespace rapidadapt;
 

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "rapidadapt/checkpoint.hpp"
+#include "rapidadapt/loop/checkpoint.hpp"
 
 using namespace rapidadapt;
 

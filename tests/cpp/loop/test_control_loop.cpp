@@ -2,8 +2,8 @@
 
 #include <stdexcept>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/control_loop.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/loop/control_loop.hpp"
 
 using namespace rapidadapt;
 

@@ -5,8 +5,8 @@
 #include <cstdlib>
 
 #include "counting_allocator.hpp"
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/control_loop.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/loop/control_loop.hpp"
 
 using namespace rapidadapt;
 

@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/rng.hpp"
-#include "rapidadapt/teacher.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/common/rng.hpp"
+#include "rapidadapt/loop/teacher.hpp"
+#include "rapidadapt/world/world.hpp"
 
 using namespace rapidadapt;
 

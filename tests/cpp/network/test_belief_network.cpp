@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 using rapidadapt::BeliefNetwork;
 using rapidadapt::BeliefQuery;

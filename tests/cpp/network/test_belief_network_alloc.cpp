@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "counting_allocator.hpp"
-#include "rapidadapt/belief_network.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 using rapidadapt::BeliefNetwork;
 using rapidadapt::CptMatrix;

@@ -5,9 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/discretizer.hpp"
-#include "rapidadapt/range_sensors.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/world/discretizer.hpp"
+#include "rapidadapt/world/range_sensors.hpp"
 
 using namespace rapidadapt;
 

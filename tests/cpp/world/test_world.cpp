@@ -5,8 +5,8 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/world/world.hpp"
 #include "world_test_util.hpp"
 
 using namespace rapidadapt;

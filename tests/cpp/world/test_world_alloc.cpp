@@ -5,9 +5,9 @@
 #include <cstdlib>
 
 #include "counting_allocator.hpp"
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/teacher.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/loop/teacher.hpp"
+#include "rapidadapt/world/world.hpp"
 
 using namespace rapidadapt;
 

@@ -2,9 +2,9 @@
 
 #include <stdexcept>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/render.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/world/render.hpp"
+#include "rapidadapt/world/world.hpp"
 
 using namespace rapidadapt;
 

@@ -2,7 +2,7 @@
 // Counts to a probability distribution (DESIGN 4.5-4.6).
 #include <Eigen/Core>
 
-#include "rapidadapt/keeping_rule.hpp"
+#include "rapidadapt/learning/keeping_rule.hpp"
 
 namespace rapidadapt {
 

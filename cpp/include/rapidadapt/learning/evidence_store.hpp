@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "rapidadapt/keeping_rule.hpp"
+#include "rapidadapt/learning/keeping_rule.hpp"
 
 namespace rapidadapt {
 

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "rapidadapt/evidence_store.hpp"
+#include "rapidadapt/learning/evidence_store.hpp"
 
 namespace rapidadapt {
 

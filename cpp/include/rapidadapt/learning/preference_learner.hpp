@@ -3,7 +3,7 @@
 // node B; the prior P(B) follows the kept counts.
 #include <Eigen/Core>
 
-#include "rapidadapt/evidence_store.hpp"
+#include "rapidadapt/learning/evidence_store.hpp"
 
 namespace rapidadapt {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <variant>
 
-#include "rapidadapt/policy_learner.hpp"
-#include "rapidadapt/preference_learner.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
 
 namespace rapidadapt {
 

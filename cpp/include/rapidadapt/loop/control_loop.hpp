@@ -19,11 +19,11 @@
 #include <variant>
 #include <vector>
 
-#include "rapidadapt/policy_learner.hpp"
-#include "rapidadapt/preference_learner.hpp"
-#include "rapidadapt/teacher.hpp"
-#include "rapidadapt/tick_log.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
+#include "rapidadapt/loop/teacher.hpp"
+#include "rapidadapt/loop/tick_log.hpp"
+#include "rapidadapt/world/world.hpp"
 
 namespace rapidadapt {
 

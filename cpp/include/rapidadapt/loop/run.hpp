@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "rapidadapt/scenario.hpp"
+#include "rapidadapt/loop/scenario.hpp"
 
 namespace rapidadapt {
 

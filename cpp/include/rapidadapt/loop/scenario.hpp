@@ -19,7 +19,7 @@
 #include <variant>
 #include <vector>
 
-#include "rapidadapt/control_loop.hpp"
+#include "rapidadapt/loop/control_loop.hpp"
 
 namespace rapidadapt {
 

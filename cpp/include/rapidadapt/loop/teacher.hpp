@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "rapidadapt/rng.hpp"
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/common/rng.hpp"
+#include "rapidadapt/world/world.hpp"
 
 namespace rapidadapt {
 

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "rapidadapt/geometry.hpp"
+#include "rapidadapt/world/geometry.hpp"
 
 namespace rapidadapt {
 

@@ -229,11 +229,4 @@ class BeliefNetwork {
   std::vector<int> batch_card_;          // and its cardinality
 };
 
-// Benchmark support (bench/bench_network.py): sweeps the rows `repeats` times, each row one query
-// through the per-query API (set_evidence or clear_evidence on every observed variable, then
-// belief(target)), and returns the mean nanoseconds per query. The network's evidence on the
-// observed variables is cleared afterwards.
-double time_single_queries(BeliefNetwork& net, const BeliefQuery& query, const std::int64_t* states,
-                           Eigen::Index rows, int repeats);
-
 }  // namespace rapidadapt

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "rapidadapt/geometry.hpp"
+#include "rapidadapt/world/geometry.hpp"
 
 namespace rapidadapt {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "rapidadapt/geometry.hpp"
-#include "rapidadapt/rng.hpp"
+#include "rapidadapt/world/geometry.hpp"
+#include "rapidadapt/common/rng.hpp"
 
 class b2World;
 class b2Body;

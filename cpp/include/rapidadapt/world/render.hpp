@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "rapidadapt/world.hpp"
+#include "rapidadapt/world/world.hpp"
 
 namespace rapidadapt {
 

@@ -19,10 +19,10 @@
 #include <memory>
 #include <vector>
 
-#include "rapidadapt/arena.hpp"
-#include "rapidadapt/discretizer.hpp"
-#include "rapidadapt/geometry.hpp"
-#include "rapidadapt/range_sensors.hpp"
+#include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/world/discretizer.hpp"
+#include "rapidadapt/world/geometry.hpp"
+#include "rapidadapt/world/range_sensors.hpp"
 
 namespace rapidadapt {
 

@@ -2,7 +2,7 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "rapidadapt/belief_network.hpp"
+#include "network_timing.hpp"
 
 namespace rapidadapt {
 
