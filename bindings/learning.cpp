@@ -189,10 +189,27 @@ py::dict preference_trace(const PreferenceTrace& t) {
   return d;
 }
 
+// A learner from the bytes of its pickle (a sealed checkpoint document of the same type).
+template <typename Concrete>
+Concrete unpickled(const py::bytes& state) {
+  std::unique_ptr<Learner> learner = learner_from_checkpoint(state.cast<std::string>(), "pickle");
+  if (auto* concrete = dynamic_cast<Concrete*>(learner.get())) return std::move(*concrete);
+  throw CheckpointError("pickle: holds a " + learner->type_name() + ", not the learner being unpickled");
+}
+
+void bind_learner_contract(py::module_& m) {
+  py::class_<Learner>(m, "Learner",
+                      "The learner contract (design.md §4.10) that ControlLoop, Run and checkpoints use; the base of "
+                      "PreferenceLearner and PolicyLearner. Not constructible: a Python learner for ControlLoop needs no "
+                      "base class, only behaviors, observe(states, b), posterior(states) and act(states).")
+      .def_property_readonly("type_name", &Learner::type_name, "The type as named in checkpoints, e.g. 'PolicyLearner'.")
+      .def_property_readonly("sensor_states", &Learner::sensor_states, "States per sensor; empty: no sensor model.");
+}
+
 void bind_preference(py::module_& m) {
-  py::class_<PreferenceLearner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
+  py::class_<PreferenceLearner, Learner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
       .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
-      .def("observe", &PreferenceLearner::observe, py::arg("b"))
+      .def("observe", py::overload_cast<int>(&PreferenceLearner::observe), py::arg("b"))
       .def("observe_batch",
            [](PreferenceLearner& l, const py::handle& b) { return preference_trace(l.observe_sequence(int_vector(b, "b"))); },
            py::arg("b"),
@@ -203,10 +220,7 @@ void bind_preference(py::module_& m) {
       .def_property_readonly("store", &PreferenceLearner::store, py::return_value_policy::reference_internal)
       .def_property_readonly("behaviors", &PreferenceLearner::behaviors)
       .def_property_readonly("rule", [](const PreferenceLearner& l) { return l.store().rule(); })
-      .def(py::pickle([](const PreferenceLearner& l) { return py::bytes(checkpoint_text(l)); },
-                      [](const py::bytes& state) {
-                        return std::get<PreferenceLearner>(learner_from_checkpoint(state.cast<std::string>(), "pickle"));
-                      }))
+      .def(py::pickle([](const PreferenceLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<PreferenceLearner>))
       .def("__repr__", [](const PreferenceLearner& l) {
         return "PreferenceLearner(m=" + std::to_string(l.behaviors()) + ", rule=" + describe(l.store().rule()) + ")";
       });
@@ -241,7 +255,7 @@ void bind_policy(py::module_& m) {
         return "PolicyVerdict(prior=" + verdict_repr(v.prior) + ", sensors=<" + std::to_string(v.sensors.size()) + ">)";
       });
 
-  py::class_<PolicyLearner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
+  py::class_<PolicyLearner, Learner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
       .def(py::init<int, std::vector<int>, KeepingRule>(), py::arg("m"), py::arg("sensor_states"),
            py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("observe",
@@ -283,10 +297,7 @@ void bind_policy(py::module_& m) {
       .def_property_readonly("sensors", &PolicyLearner::sensors)
       .def_property_readonly("sensor_states", &PolicyLearner::sensor_states)
       .def_property_readonly("rule", &PolicyLearner::rule)
-      .def(py::pickle([](const PolicyLearner& l) { return py::bytes(checkpoint_text(l)); },
-                      [](const py::bytes& state) {
-                        return std::get<PolicyLearner>(learner_from_checkpoint(state.cast<std::string>(), "pickle"));
-                      }))
+      .def(py::pickle([](const PolicyLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<PolicyLearner>))
       .def("__repr__", [](const PolicyLearner& l) {
         return "PolicyLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
                ", rule=" + describe(l.rule()) + ")";
@@ -296,10 +307,8 @@ void bind_policy(py::module_& m) {
 void bind_checkpoints(py::module_& m) {
   py::register_exception<CheckpointError>(m, "CheckpointError", PyExc_ValueError);
   py::register_exception<FileError>(m, "FileError", PyExc_OSError);
-  m.def("save_model", [](const PreferenceLearner& l, const std::filesystem::path& p) { save_model(l, p.string()); },
+  m.def("save_model", [](const Learner& l, const std::filesystem::path& p) { save_model(l, p.string()); },
         py::arg("learner"), py::arg("path"), "Write a checkpoint atomically (temporary file, fsync, rename).");
-  m.def("save_model", [](const PolicyLearner& l, const std::filesystem::path& p) { save_model(l, p.string()); },
-        py::arg("learner"), py::arg("path"));
   m.def("load_model", [](const std::filesystem::path& p) { return load_model(p.string()); }, py::arg("path"),
         "Read a checkpoint; CheckpointError (a ValueError) if it is truncated, corrupted or of another version.");
 }
@@ -346,6 +355,7 @@ void bind_learning(py::module_& m) {
         "The exact change of every C_k when alpha_j -> alpha_j + 1; alpha (m,) with int j, or (N, m) with j int or (N,).");
   bind_rules(m);
   bind_store(m);
+  bind_learner_contract(m);
   bind_preference(m);
   bind_policy(m);
   bind_measures(m);

@@ -1,5 +1,10 @@
 // Python bindings of the control loop. The loop keeps its world, learner and teacher alive.
+#include <cmath>
+#include <limits>
+#include <memory>
+
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
@@ -11,11 +16,127 @@ namespace py = pybind11;
 namespace rapidadapt::bindings {
 namespace {
 
-LearnerRef learner_ref(const py::object& learner) {
-  if (py::isinstance<PolicyLearner>(learner)) return learner.cast<PolicyLearner*>();
-  if (py::isinstance<PreferenceLearner>(learner)) return learner.cast<PreferenceLearner*>();
-  throw py::type_error("learner must be a PolicyLearner or a PreferenceLearner; got " +
-                       py::str(py::type::of(learner)).cast<std::string>());
+std::string type_of(const py::handle& obj) { return py::str(py::type::of(obj).attr("__qualname__")).cast<std::string>(); }
+
+// Any Python object with the methods of PolicyLearner's contract drives the loop through this
+// adapter (design.md §4.10): behaviors (int), observe(states, b), posterior(states) -> (m,),
+// act(states) -> int; optionally prior() -> (m,), stored, sensor_states. states is an int32 array
+// of one state per sensor. Each call takes the GIL and allocates (a numpy array), so a Python
+// learner costs microseconds per tick where a C++ learner costs nanoseconds; the loop stays exact.
+// What observe() returns is the log's verdict: a bool (kept), an object with .kept (and .change),
+// or None (counted as kept, change NaN).
+class PythonLearner final : public Learner {
+ public:
+  PythonLearner(py::object learner, const World& world) : learner_(std::move(learner)) {
+    for (const char* method : {"observe", "posterior", "act"}) {
+      if (!py::hasattr(learner_, method) || !PyCallable_Check(learner_.attr(method).ptr())) {
+        throw py::type_error("learner of type " + type_of(learner_) + " has no method " + method +
+                             "(states, ...): a ControlLoop learner is a PolicyLearner, a PreferenceLearner, or any object "
+                             "with behaviors, observe(states, b), posterior(states) and act(states)");
+      }
+    }
+    if (!py::hasattr(learner_, "behaviors")) throw py::type_error("learner of type " + type_of(learner_) + " has no attribute behaviors");
+    m_ = learner_.attr("behaviors").cast<int>();
+    if (m_ < 2) throw py::value_error("learner.behaviors = " + std::to_string(m_) + " must be at least 2");
+    sensor_states_ = py::hasattr(learner_, "sensor_states")
+                         ? learner_.attr("sensor_states").cast<std::vector<int>>()
+                         : world.discretizer().cardinalities(world.sensor_count());
+    prior_ = Eigen::VectorXd::Constant(m_, std::numeric_limits<double>::quiet_NaN());
+    verdict_.sensors.clear();
+    has_prior_ = py::hasattr(learner_, "prior");
+    has_stored_ = py::hasattr(learner_, "stored");
+  }
+
+  std::string type_name() const override { return "python:" + type_of(learner_); }
+  int behaviors() const override { return m_; }
+  const std::vector<int>& sensor_states() const override { return sensor_states_; }
+  const KeepingRule& rule() const override { return rule_; }  // not known: reported as KeepAll
+
+  const LearnerVerdict& observe(const int* states, int b) override {
+    py::gil_scoped_acquire gil;
+    const py::object result = learner_.attr("observe")(state_array(states), b);
+    verdict_.prior = Verdict{};
+    verdict_.prior.kept = true;
+    if (py::isinstance<py::bool_>(result)) {
+      verdict_.prior.kept = result.cast<bool>();
+    } else if (!result.is_none() && py::hasattr(result, "kept")) {
+      verdict_.prior.kept = result.attr("kept").cast<bool>();
+      if (py::hasattr(result, "change")) verdict_.prior.change = result.attr("change").cast<double>();
+    }
+    refresh_prior();
+    return verdict_;
+  }
+  const Eigen::VectorXd& prior() const override { return prior_; }
+  void posterior(const int* states, double* out) const override {
+    py::gil_scoped_acquire gil;
+    const auto bel = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
+        learner_.attr("posterior")(state_array(states)));
+    if (!bel || bel.ndim() != 1 || bel.shape(0) != m_) {
+      throw py::value_error("learner.posterior(states) must return " + std::to_string(m_) + " probabilities (shape (" +
+                            std::to_string(m_) + ",))");
+    }
+    double total = 0.0;
+    for (int b = 0; b < m_; ++b) {
+      out[b] = bel.at(b);
+      if (!(out[b] >= 0.0 && out[b] <= 1.0)) {
+        throw py::value_error("learner.posterior(states)[" + std::to_string(b) + "] = " + std::to_string(out[b]) +
+                              " is not a probability in [0, 1]");
+      }
+      total += out[b];
+    }
+    if (std::abs(total - 1.0) > 1e-9) {
+      throw py::value_error("learner.posterior(states) sums to " + std::to_string(total) + "; it must sum to 1");
+    }
+  }
+  int act(const int* states) const override {
+    py::gil_scoped_acquire gil;
+    const int a = learner_.attr("act")(state_array(states)).cast<int>();
+    if (a < 0 || a >= m_) {
+      throw py::value_error("learner.act(states) = " + std::to_string(a) + " is out of range: it must be in [0, " +
+                            std::to_string(m_) + ")");
+    }
+    return a;
+  }
+  double stored() const override {
+    py::gil_scoped_acquire gil;
+    return has_stored_ ? learner_.attr("stored").cast<double>() : std::numeric_limits<double>::quiet_NaN();
+  }
+  std::string checkpoint_payload() const override {
+    throw std::logic_error("a Python learner (" + type_name() + ") cannot be checkpointed by rapidadapt; pickle it instead");
+  }
+  std::unique_ptr<Learner> clone() const override {
+    throw std::logic_error("a Python learner (" + type_name() + ") cannot be cloned by rapidadapt");
+  }
+
+  void refresh_prior() {
+    py::gil_scoped_acquire gil;
+    if (!has_prior_) return;
+    const Eigen::VectorXd p = learner_.attr("prior")().cast<Eigen::VectorXd>();
+    if (p.size() != m_) throw py::value_error("learner.prior() must return " + std::to_string(m_) + " probabilities");
+    prior_ = p;
+  }
+
+ private:
+  py::array_t<int> state_array(const int* states) const {
+    py::array_t<int> a(static_cast<py::ssize_t>(sensor_states_.size()));
+    std::copy(states, states + sensor_states_.size(), a.mutable_data());
+    return a;
+  }
+
+  py::object learner_;
+  int m_ = 0;
+  std::vector<int> sensor_states_;
+  KeepingRule rule_ = KeepAll{};
+  Eigen::VectorXd prior_;
+  LearnerVerdict verdict_;
+  bool has_prior_ = false, has_stored_ = false;
+};
+
+std::unique_ptr<ControlLoop> make_loop(World& world, const py::object& learner, Teacher& teacher, const LoopConfig& config) {
+  if (py::isinstance<Learner>(learner)) return std::make_unique<ControlLoop>(world, *learner.cast<Learner*>(), teacher, config);
+  auto adapter = std::make_unique<PythonLearner>(learner, world);
+  adapter->refresh_prior();
+  return std::make_unique<ControlLoop>(world, std::unique_ptr<Learner>(std::move(adapter)), teacher, config);
 }
 
 // The log's rows, oldest first, as one numpy array per field; `first` skips older rows.
@@ -80,7 +201,7 @@ void bind_loop(py::module_& m) {
       .def(py::init([](World& world, const py::object& learner, Teacher& teacher, double rate_hz,
                        const std::string& pacing, const std::string& overrun, std::size_t log_capacity, double spin_us) {
              LoopConfig config{rate_hz, parse_pacing(pacing), parse_overrun(overrun), log_capacity, spin_us};
-             return std::make_unique<ControlLoop>(world, learner_ref(learner), teacher, config);
+             return make_loop(world, learner, teacher, config);
            }),
            py::arg("world"), py::arg("learner"), py::arg("teacher"), py::arg("rate_hz") = 20.0, py::kw_only(),
            py::arg("pacing") = "virtual", py::arg("overrun") = "skip", py::arg("log_capacity") = 4096,
@@ -92,7 +213,7 @@ void bind_loop(py::module_& m) {
              loop.log().clear();
              loop.reserve_log(static_cast<std::size_t>(ticks));
              {
-               py::gil_scoped_release release;  // C++ teachers never touch Python; Python teachers re-acquire
+               py::gil_scoped_release release;  // C++ teachers and learners never touch Python; Python ones re-acquire
                loop.run(ticks);
              }
              py::dict d = log_arrays(loop.log());
@@ -131,12 +252,7 @@ void bind_loop(py::module_& m) {
       .def_property_readonly("loop", py::overload_cast<>(&Scenario::loop), py::return_value_policy::reference_internal)
       .def_property_readonly("world", py::overload_cast<>(&Scenario::world), py::return_value_policy::reference_internal)
       .def_property_readonly("teacher", &Scenario::teacher, py::return_value_policy::reference_internal)
-      .def_property_readonly("learner",
-                             [](py::object self) -> py::object {
-                               auto& s = self.cast<Scenario&>();
-                               return std::visit([&](auto& l) { return py::cast(&l, py::return_value_policy::reference_internal, self); },
-                                                 s.learner());
-                             })
+      .def_property_readonly("learner", py::overload_cast<>(&Scenario::learner), py::return_value_policy::reference_internal)
       .def_property_readonly("name", [](const Scenario& s) { return s.spec().name; })
       .def_property_readonly("duration_s", [](const Scenario& s) { return s.spec().duration_s; })
       .def_property_readonly("rate_hz", [](const Scenario& s) { return s.spec().rate_hz; })

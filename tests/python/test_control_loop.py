@@ -83,10 +83,83 @@ def test_bad_loop_input():
         ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 4), ra.PolicyTeacher(), 20.0)
     with pytest.raises(ValueError, match="'virtual', 'realtime'"):
         ra.ControlLoop(world, ra.PolicyLearner(3, [2] * 8), ra.PolicyTeacher(), 20.0, pacing="fast")
-    with pytest.raises(TypeError, match="PolicyLearner or a PreferenceLearner"):
+    with pytest.raises(TypeError, match="has no method observe"):
         ra.ControlLoop(world, "learner", ra.PolicyTeacher(), 20.0)
     with pytest.raises(ValueError, match="neither a built-in scenario"):
         ra.scenario("no_such_scenario")
     loop, _ = policy_loop()
     with pytest.raises(ValueError, match=">= 0"):
         loop.run(-1.0)
+
+
+class TableLearner:
+    """A user-written learner (no base class): the last behavior demonstrated in each state, with
+    a uniform belief where nothing was shown. The contract of design.md §4.10, duck-typed."""
+
+    behaviors = 3
+
+    def __init__(self):
+        self.table: dict[tuple[int, ...], int] = {}
+        self.observed = 0
+        self.acted: list[int] = []
+
+    def observe(self, states, b):
+        key = tuple(int(s) for s in states)
+        changed = self.table.get(key) != b
+        self.table[key] = b
+        self.observed += 1
+        return changed  # the log's "kept"
+
+    def posterior(self, states):
+        bel = np.full(self.behaviors, 1.0 / self.behaviors)
+        b = self.table.get(tuple(int(s) for s in states))
+        if b is not None:
+            bel[:] = 0.0
+            bel[b] = 1.0
+        return bel
+
+    def act(self, states):
+        self.acted.append(int(np.argmax(self.posterior(states))))
+        return self.acted[-1]
+
+
+def test_a_python_learner_drives_the_loop():
+    """design.md §4.10: any object with behaviors, observe(states, b), posterior(states) and
+    act(states) drives a ControlLoop; the log carries what it returned."""
+    world = ra.World("static_obstacle", seed=2)
+    teacher = ra.PolicyTeacher()
+    teacher.set_duty(20.0, 10.0)  # teaches 10 s of every 20, then the learner drives
+    learner = TableLearner()
+    loop = ra.ControlLoop(world, learner, teacher, 20.0)
+    log = loop.run(40.0)
+    teaching = log["teaching"]
+    assert learner.observed == teaching.sum() > 0
+    # on every tick the person did not teach, the robot did what the Python learner's act() said
+    own = ~teaching
+    assert own.sum() > 100
+    assert log["action"][own].tolist() == learner.acted
+    # and where the state had been taught, that was the taught behavior (Bel one-hot)
+    assert (log["belief"][teaching].max(axis=1) == 1.0).all()
+    np.testing.assert_allclose(log["belief"].sum(axis=1), 1.0)
+    assert set(np.unique(log["prior_kept"][teaching])) <= {False, True}
+    assert np.isnan(log["prior"]).all()  # no prior() method: logged as NaN
+
+
+def test_a_python_learner_that_breaks_the_contract_is_refused():
+    class Bad(TableLearner):
+        def posterior(self, states):
+            return np.array([0.5, 0.6, 0.1])
+
+    loop = ra.ControlLoop(ra.World("static_obstacle"), Bad(), ra.PolicyTeacher(), 20.0)
+    with pytest.raises(ValueError, match="sums to"):
+        loop.run(1.0)
+
+    class WrongAct(TableLearner):
+        def act(self, states):
+            return 7
+
+    teacher = ra.PolicyTeacher()
+    teacher.set_duty(10.0, 0.0)  # never teaches: the robot acts from the first tick
+    loop = ra.ControlLoop(ra.World("static_obstacle"), WrongAct(), teacher, 20.0)
+    with pytest.raises(ValueError, match=r"act\(states\) = 7 is out of range"):
+        loop.run(1.0)

@@ -3,9 +3,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "rapidadapt/network/belief_network.hpp"
+#include <nlohmann/json.hpp>
+
+#include "learning/rule_json.hpp"
+#include "learning/store_json.hpp"
 #include "rapidadapt/learning/confidence.hpp"
 #include "rapidadapt/learning/estimator.hpp"
+#include "rapidadapt/network/belief_network.hpp"
 
 namespace rapidadapt {
 namespace {
@@ -34,16 +38,6 @@ PolicyLearner::PolicyLearner(int m, std::vector<int> sensor_states, KeepingRule 
   stores_.assign(static_cast<std::size_t>(offset), EvidenceStore(m, rule));
   verdict_.sensors.resize(sensor_states_.size());
   refresh();
-}
-
-void PolicyLearner::check_states(const int* states) const {
-  for (int i = 0; i < sensors(); ++i) {
-    const int card = sensor_states_[static_cast<std::size_t>(i)];
-    if (states[i] < 0 || states[i] >= card) {
-      throw std::invalid_argument("state of sensor " + std::to_string(i) + " = " + std::to_string(states[i]) +
-                                  " is out of range: it must be in [0, " + std::to_string(card) + ")");
-    }
-  }
 }
 
 const PolicyVerdict& PolicyLearner::observe(const int* states, int b) {
@@ -177,6 +171,30 @@ int PolicyLearner::act(const int* states) const {
     if (bel[b] > bel[best]) best = b;
   }
   return best;
+}
+
+std::string PolicyLearner::checkpoint_payload() const {
+  nlohmann::json stores = nlohmann::json::array();
+  for (const EvidenceStore& store : stores_) stores.push_back(store_to_json(store));  // (i, d) in sensor order
+  const nlohmann::json payload = {{"behaviors", behaviors()},          {"sensor_states", sensor_states_},
+                                  {"rule", rule_to_json(rule())},      {"prior_store", store_to_json(prior_store_)},
+                                  {"stores", stores}};
+  return payload.dump();
+}
+
+PolicyLearner PolicyLearner::from_checkpoint_payload(const std::string& payload) {
+  const nlohmann::json j = nlohmann::json::parse(payload);
+  PolicyLearner learner(j.at("behaviors").get<int>(), j.at("sensor_states").get<std::vector<int>>(),
+                        rule_from_json(j.at("rule")));
+  restore_store(learner.prior_store_, j.at("prior_store"));
+  const nlohmann::json& stores = j.at("stores");
+  if (stores.size() != learner.stores_.size()) {
+    throw std::invalid_argument("the checkpoint holds " + std::to_string(stores.size()) + " proposition stores; its " +
+                                std::to_string(learner.sensors()) + " sensors need " + std::to_string(learner.stores_.size()));
+  }
+  for (std::size_t k = 0; k < stores.size(); ++k) restore_store(learner.stores_[k], stores.at(k));
+  learner.refresh();
+  return learner;
 }
 
 BeliefNetwork PolicyLearner::to_network() const {

@@ -1,5 +1,9 @@
 #include "rapidadapt/learning/preference_learner.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include "learning/rule_json.hpp"
+#include "learning/store_json.hpp"
 #include "rapidadapt/learning/confidence.hpp"
 #include "rapidadapt/learning/estimator.hpp"
 
@@ -13,6 +17,28 @@ Verdict PreferenceLearner::observe(int b) {
   const Verdict verdict = store_.offer(b);
   refresh();
   return verdict;
+}
+
+const LearnerVerdict& PreferenceLearner::observe(const int* /*states*/, int b) {
+  verdict_.prior = observe(b);
+  return verdict_;
+}
+
+void PreferenceLearner::posterior(const int* /*states*/, double* out) const {
+  for (Eigen::Index b = 0; b < prior_.size(); ++b) out[b] = prior_[b];  // no sensor model: Bel is the prior
+}
+
+std::string PreferenceLearner::checkpoint_payload() const {
+  const nlohmann::json payload = {{"behaviors", behaviors()}, {"rule", rule_to_json(rule())}, {"store", store_to_json(store_)}};
+  return payload.dump();
+}
+
+PreferenceLearner PreferenceLearner::from_checkpoint_payload(const std::string& payload) {
+  const nlohmann::json j = nlohmann::json::parse(payload);
+  PreferenceLearner learner(j.at("behaviors").get<int>(), rule_from_json(j.at("rule")));
+  restore_store(learner.store_, j.at("store"));
+  learner.refresh();
+  return learner;
 }
 
 void PreferenceLearner::refresh() { estimate_distribution(store_.counts(), estimator_of(store_.rule()), prior_); }

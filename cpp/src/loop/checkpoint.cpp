@@ -12,7 +12,6 @@
 #include <boost/crc.hpp>
 #include <nlohmann/json.hpp>
 
-#include "learning/rule_json.hpp"
 
 namespace rapidadapt {
 namespace {
@@ -25,22 +24,6 @@ std::uint32_t crc32(const std::string& bytes) {
   boost::crc_32_type crc;
   crc.process_bytes(bytes.data(), bytes.size());
   return crc.checksum();
-}
-
-json store_json(const EvidenceStore& store) {
-  json data = json::array();
-  for (const Datum& d : store.data()) data.push_back({d.behavior, d.offer});
-  return {{"counts", std::vector<double>(store.counts().data(), store.counts().data() + store.counts().size())},
-          {"data", data},
-          {"offers", store.offers()}};
-}
-
-void restore_store(EvidenceStore& store, const json& j) {
-  std::vector<Datum> data;
-  for (const json& d : j.at("data")) data.push_back(Datum{d.at(0).get<int>(), d.at(1).get<std::int64_t>()});
-  const std::vector<double> counts = j.at("counts").get<std::vector<double>>();
-  store.restore(std::move(data), Eigen::Map<const Eigen::VectorXd>(counts.data(), static_cast<Eigen::Index>(counts.size())),
-                j.at("offers").get<std::int64_t>());
 }
 
 }  // namespace
@@ -89,50 +72,15 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-std::string checkpoint_text(const PreferenceLearner& learner) {
-  const json payload = {{"behaviors", learner.behaviors()}, {"rule", rule_to_json(learner.store().rule())},
-                        {"store", store_json(learner.store())}};
-  return seal_document("PreferenceLearner", payload.dump());
+std::string checkpoint_text(const Learner& learner) {
+  return seal_document(learner.type_name(), learner.checkpoint_payload());
 }
 
-std::string checkpoint_text(const PolicyLearner& learner) {
-  json stores = json::array();
-  for (int i = 0; i < learner.sensors(); ++i) {
-    for (int d = 0; d < learner.sensor_states()[static_cast<std::size_t>(i)]; ++d) stores.push_back(store_json(learner.store(i, d)));
-  }
-  const json payload = {{"behaviors", learner.behaviors()},       {"sensor_states", learner.sensor_states()},
-                        {"rule", rule_to_json(learner.rule())},        {"prior_store", store_json(learner.prior_store())},
-                        {"stores", stores}};
-  return seal_document("PolicyLearner", payload.dump());
-}
-
-Learner learner_from_checkpoint(const std::string& text, const std::string& origin) {
+std::unique_ptr<Learner> learner_from_checkpoint(const std::string& text, const std::string& origin) {
   const auto [type, payload] = open_document(text, origin);
   try {
-    const json j = json::parse(payload);
-    const int m = j.at("behaviors").get<int>();
-    const KeepingRule rule = rule_from_json(j.at("rule"));
-    if (type == "PreferenceLearner") {
-      PreferenceLearner learner(m, rule);
-      restore_store(learner.mutable_store(), j.at("store"));
-      learner.refresh();
-      return learner;
-    }
-    if (type == "PolicyLearner") {
-      PolicyLearner learner(m, j.at("sensor_states").get<std::vector<int>>(), rule);
-      restore_store(learner.mutable_prior_store(), j.at("prior_store"));
-      const json& stores = j.at("stores");
-      std::size_t k = 0;
-      for (int i = 0; i < learner.sensors(); ++i) {
-        for (int d = 0; d < learner.sensor_states()[static_cast<std::size_t>(i)]; ++d) {
-          if (k >= stores.size()) throw CheckpointError(origin + " holds fewer proposition stores than its sensors need");
-          restore_store(learner.mutable_store(i, d), stores.at(k++));
-        }
-      }
-      if (k != stores.size()) throw CheckpointError(origin + " holds more proposition stores than its sensors need");
-      learner.refresh();
-      return learner;
-    }
+    if (type == "PreferenceLearner") return std::make_unique<PreferenceLearner>(PreferenceLearner::from_checkpoint_payload(payload));
+    if (type == "PolicyLearner") return std::make_unique<PolicyLearner>(PolicyLearner::from_checkpoint_payload(payload));
     throw CheckpointError(origin + " holds a '" + type + "'; known types are PreferenceLearner, PolicyLearner");
   } catch (const json::exception& e) {
     throw CheckpointError(origin + ": the checkpoint payload is not a valid model document (" + e.what() + ")");
@@ -176,26 +124,25 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   }
 }
 
-void save_model(const PreferenceLearner& learner, const std::string& path) {
-  write_file_atomically(path, checkpoint_text(learner));
+void save_model(const Learner& learner, const std::string& path) { write_file_atomically(path, checkpoint_text(learner)); }
+
+std::unique_ptr<Learner> load_model(const std::string& path) {
+  return learner_from_checkpoint(read_file(path), "'" + path + "'");
 }
 
-void save_model(const PolicyLearner& learner, const std::string& path) {
-  write_file_atomically(path, checkpoint_text(learner));
+namespace {
+template <typename Expected>
+Expected load_as(const std::string& path, const char* expected) {
+  std::unique_ptr<Learner> learner = load_model(path);
+  if (auto* p = dynamic_cast<Expected*>(learner.get())) return std::move(*p);
+  throw CheckpointError("'" + path + "' holds a " + learner->type_name() + ", not a " + expected);
 }
-
-Learner load_model(const std::string& path) { return learner_from_checkpoint(read_file(path), "'" + path + "'"); }
+}  // namespace
 
 PreferenceLearner load_preference_learner(const std::string& path) {
-  Learner learner = load_model(path);
-  if (auto* p = std::get_if<PreferenceLearner>(&learner)) return std::move(*p);
-  throw CheckpointError("'" + path + "' holds a PolicyLearner, not a PreferenceLearner");
+  return load_as<PreferenceLearner>(path, "PreferenceLearner");
 }
 
-PolicyLearner load_policy_learner(const std::string& path) {
-  Learner learner = load_model(path);
-  if (auto* p = std::get_if<PolicyLearner>(&learner)) return std::move(*p);
-  throw CheckpointError("'" + path + "' holds a PreferenceLearner, not a PolicyLearner");
-}
+PolicyLearner load_policy_learner(const std::string& path) { return load_as<PolicyLearner>(path, "PolicyLearner"); }
 
 }  // namespace rapidadapt

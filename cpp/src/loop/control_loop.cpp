@@ -14,31 +14,31 @@
 namespace rapidadapt {
 namespace {
 
-int behaviors_of(const LearnerRef& learner) {
-  return std::visit([](const auto* l) { return l->behaviors(); }, learner);
-}
-
-void check_compatible(const World& world, const LearnerRef& learner) {
-  const int m = behaviors_of(learner);
+void check_compatible(const World& world, const Learner& learner) {
+  const int m = learner.behaviors();
   if (m > world.behavior_count()) {
     throw std::invalid_argument("the learner has " + std::to_string(m) + " behaviors but the world only " +
                                 std::to_string(world.behavior_count()) + " (add_behavior first)");
   }
-  if (const auto* const* policy = std::get_if<PolicyLearner*>(&learner)) {
-    const int sensors = static_cast<int>(world.sensor_count());
-    if ((*policy)->sensors() != sensors) {
-      throw std::invalid_argument("the policy learner has " + std::to_string((*policy)->sensors()) +
-                                  " sensors but the world's robot has " + std::to_string(sensors));
-    }
-    for (int i = 0; i < sensors; ++i) {
-      if ((*policy)->sensor_states()[static_cast<std::size_t>(i)] != world.discretizer().cardinality(static_cast<std::size_t>(i))) {
-        throw std::invalid_argument("sensor " + std::to_string(i) + " has " +
-                                    std::to_string((*policy)->sensor_states()[static_cast<std::size_t>(i)]) +
-                                    " states in the learner but the world's discretizer gives " +
-                                    std::to_string(world.discretizer().cardinality(static_cast<std::size_t>(i))));
-      }
+  if (learner.sensors() == 0) return;  // no sensor model (a preference learner)
+  const int sensors = static_cast<int>(world.sensor_count());
+  if (learner.sensors() != sensors) {
+    throw std::invalid_argument("the learner has " + std::to_string(learner.sensors()) +
+                                " sensors but the world's robot has " + std::to_string(sensors));
+  }
+  for (int i = 0; i < sensors; ++i) {
+    const int states = learner.sensor_states()[static_cast<std::size_t>(i)];
+    const int world_states = world.discretizer().cardinality(static_cast<std::size_t>(i));
+    if (states != world_states) {
+      throw std::invalid_argument("sensor " + std::to_string(i) + " has " + std::to_string(states) +
+                                  " states in the learner but the world's discretizer gives " + std::to_string(world_states));
     }
   }
+}
+
+Learner& checked(Learner* learner) {
+  if (learner == nullptr) throw std::invalid_argument("learner is null");
+  return *learner;
 }
 
 }  // namespace
@@ -66,18 +66,25 @@ void LoopConfig::validate() const {
   if (!(spin_us >= 0.0 && spin_us <= 1e6)) throw std::invalid_argument("spin_us must be in [0, 1e6] microseconds");
 }
 
-ControlLoop::ControlLoop(World& world, LearnerRef learner, Teacher& teacher, LoopConfig config)
+ControlLoop::ControlLoop(World& world, Learner& learner, Teacher& teacher, LoopConfig config)
     : world_(world), learner_(learner), teacher_(teacher), config_(config), period_(1.0 / config.rate_hz) {
-  if (std::visit([](const auto* l) { return l == nullptr; }, learner_)) throw std::invalid_argument("learner is null");
   config_.validate();
   check_compatible(world_, learner_);
-  log_ = TickLog(config_.log_capacity, static_cast<int>(world_.sensor_count()), behaviors_of(learner_));
+  log_ = TickLog(config_.log_capacity, static_cast<int>(world_.sensor_count()), learner_.behaviors());
+}
+
+ControlLoop::ControlLoop(World& world, std::unique_ptr<Learner> learner, Teacher& teacher, LoopConfig config)
+    : world_(world), owned_learner_(std::move(learner)), learner_(checked(owned_learner_.get())), teacher_(teacher),
+      config_(config), period_(1.0 / config.rate_hz) {
+  config_.validate();
+  check_compatible(world_, learner_);
+  log_ = TickLog(config_.log_capacity, static_cast<int>(world_.sensor_count()), learner_.behaviors());
 }
 
 void ControlLoop::reserve_log(std::size_t rows) {
   if (rows <= log_.capacity()) return;
   if (log_.size() > 0) throw std::logic_error("reserve_log: drain the log before growing it");
-  log_ = TickLog(rows, static_cast<int>(world_.sensor_count()), behaviors_of(learner_));
+  log_ = TickLog(rows, static_cast<int>(world_.sensor_count()), learner_.behaviors());
 }
 
 void ControlLoop::tick() {
@@ -104,9 +111,7 @@ void ControlLoop::tick() {
     log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   if (datum) infer(states, row);  // after learning (unchanged when nothing was taught)
-  Eigen::Index best = 0;
-  log_.belief.row(row).maxCoeff(&best);
-  const int action = command ? *command : static_cast<int>(best);
+  const int action = command ? *command : learner_.act(states);
   world_.apply(action);
   world_.advance(period_);
   if (teacher_.episode_over(world_.time(), world_)) world_.restart();
@@ -121,32 +126,20 @@ void ControlLoop::tick() {
 }
 
 void ControlLoop::observe(const int* states, int behavior, Eigen::Index row) {
-  if (auto* const* preference = std::get_if<PreferenceLearner*>(&learner_)) {
-    const Verdict v = (*preference)->observe(behavior);
-    log_.prior_kept[row] = v.kept;
-    log_.prior_change[row] = v.change;
-    log_.kept.row(row).setConstant(false);
-    log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
-    return;
-  }
-  const PolicyVerdict& v = std::get<PolicyLearner*>(learner_)->observe(states, behavior);
+  const LearnerVerdict& v = learner_.observe(states, behavior);
   log_.prior_kept[row] = v.prior.kept;
   log_.prior_change[row] = v.prior.change;
+  const Eigen::Index reported = static_cast<Eigen::Index>(v.sensors.size());
   for (Eigen::Index i = 0; i < log_.kept.cols(); ++i) {
-    log_.kept(row, i) = v.sensors[static_cast<std::size_t>(i)].kept;
-    log_.change(row, i) = v.sensors[static_cast<std::size_t>(i)].change;
+    // A learner without a sensor model (or one reporting fewer stores) leaves the rest unevaluated.
+    log_.kept(row, i) = i < reported && v.sensors[static_cast<std::size_t>(i)].kept;
+    log_.change(row, i) = i < reported ? v.sensors[static_cast<std::size_t>(i)].change : std::numeric_limits<double>::quiet_NaN();
   }
 }
 
 void ControlLoop::infer(const int* states, Eigen::Index row) {
-  if (auto* const* preference = std::get_if<PreferenceLearner*>(&learner_)) {
-    log_.prior.row(row) = (*preference)->prior().transpose();
-    log_.belief.row(row) = (*preference)->prior().transpose();  // no sensor model: Bel is the prior
-    return;
-  }
-  const PolicyLearner* policy = std::get<PolicyLearner*>(learner_);
-  log_.prior.row(row) = policy->prior().transpose();
-  policy->posterior(states, log_.belief.row(row).data());
+  log_.prior.row(row) = learner_.prior().transpose();
+  learner_.posterior(states, log_.belief.row(row).data());
 }
 
 PacingReport ControlLoop::run(std::int64_t ticks, const std::function<bool()>& between) {

@@ -96,7 +96,7 @@ void Run::resume(const std::string& checkpoint_path) {
       prior_choice.size() != actions.size()) {
     throw CheckpointError(origin + ": the recorded columns differ in length");
   }
-  Learner learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
+  std::unique_ptr<Learner> learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
   World& world = scenario_.world();
   Teacher& teacher = scenario_.teacher();
   const double period = scenario_.loop().period();
@@ -175,7 +175,7 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
 }
 
 void Run::save_checkpoint(const std::string& path) const {
-  const std::string model = std::visit([](const auto& l) { return checkpoint_text(l); }, scenario_.learner());
+  const std::string model = checkpoint_text(scenario_.learner());
   const json payload = {{"scenario", json::parse(scenario_.spec().to_json())},
                         {"ticks", actions_.size()},
                         {"taught", taught_},
@@ -209,10 +209,7 @@ RunSummary Run::summary() const {
   r.wall_s = wall_s_;
   r.taught = taught_;
   r.collisions = sc.world().collisions();
-  r.stored = std::visit([](const auto& l) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(l)>, PolicyLearner>) return l.stored();
-    else return l.store().total();
-  }, sc.learner());
+  r.stored = sc.learner().stored();
   r.pacing = sc.loop().pacing_report();
   r.realtime = sc.spec().pacing == Pacing::realtime;
   const auto points = switch_points(sc.spec());

@@ -1,5 +1,8 @@
 #include "rapidadapt/loop/scenario.hpp"
 
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -212,27 +215,26 @@ Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   teacher_->set_duty(t.duty_period, t.duty_on);
   teacher_->set_error_rate(t.error_rate);
   if (spec_.learner == "policy") {
-    learner_ = std::make_unique<std::variant<PreferenceLearner, PolicyLearner>>(
-        PolicyLearner(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()), spec_.rule));
+    learner_ = std::make_unique<PolicyLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
+                                               spec_.rule);
   } else {
-    learner_ = std::make_unique<std::variant<PreferenceLearner, PolicyLearner>>(PreferenceLearner(spec_.behaviors, spec_.rule));
+    learner_ = std::make_unique<PreferenceLearner>(spec_.behaviors, spec_.rule);
   }
   build_loop(LoopConfig{spec_.rate_hz, spec_.pacing, spec_.overrun, 4096});
 }
 
 void Scenario::build_loop(const LoopConfig& config) {
-  LearnerRef ref = std::visit([](auto& l) -> LearnerRef { return &l; }, *learner_);
-  loop_ = std::make_unique<ControlLoop>(*world_, ref, *teacher_, config);
+  loop_ = std::make_unique<ControlLoop>(*world_, *learner_, *teacher_, config);
 }
 
-void Scenario::replace_learner(std::variant<PreferenceLearner, PolicyLearner> learner) {
-  if (learner.index() != learner_->index()) {
-    throw std::invalid_argument(std::string("the checkpoint holds a ") +
-                                (learner.index() == 0 ? "PreferenceLearner" : "PolicyLearner") + " but the scenario's learner is a " +
-                                (learner_->index() == 0 ? "PreferenceLearner" : "PolicyLearner"));
+void Scenario::replace_learner(std::unique_ptr<Learner> learner) {
+  if (!learner) throw std::invalid_argument("replace_learner: the learner is null");
+  if (learner->type_name() != learner_->type_name()) {
+    throw std::invalid_argument("the checkpoint holds a " + learner->type_name() + " but the scenario's learner is a " +
+                                learner_->type_name());
   }
   const LoopConfig config = loop_->config();
-  *learner_ = std::move(learner);
+  learner_ = std::move(learner);
   build_loop(config);  // the loop checks the loaded learner against the world again
 }
 

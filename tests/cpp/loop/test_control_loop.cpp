@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "rapidadapt/world/arena.hpp"
+#include "rapidadapt/learning/policy_learner.hpp"
+#include "rapidadapt/learning/preference_learner.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 
 using namespace rapidadapt;
@@ -36,7 +38,7 @@ TEST_CASE("virtual and realtime runs of one scenario and seed log identical tick
   vc.rate_hz = 200;
   LoopConfig rc = vc;
   rc.pacing = Pacing::realtime;
-  ControlLoop virtual_loop(v.world, &v.learner, v.teacher, vc), realtime_loop(r.world, &r.learner, r.teacher, rc);
+  ControlLoop virtual_loop(v.world, v.learner, v.teacher, vc), realtime_loop(r.world, r.learner, r.teacher, rc);
   virtual_loop.run(300);
   const PacingReport report = realtime_loop.run(300);
   CHECK(report.ticks == 300);
@@ -49,7 +51,7 @@ TEST_CASE("realtime at 20 Hz for 10 s: every tick starts within its period") {
   PolicyScenario s;
   LoopConfig c;
   c.pacing = Pacing::realtime;
-  ControlLoop loop(s.world, &s.learner, s.teacher, c);
+  ControlLoop loop(s.world, s.learner, s.teacher, c);
   const PacingReport report = loop.run(200);
   CHECK(report.ticks == 200);
   CHECK(report.max_us < 50000.0);  // tolerant: the real jitter figures are in bench/
@@ -59,7 +61,7 @@ TEST_CASE("the teacher's commands are learned and the robot drives itself when t
   PolicyScenario s;
   s.teacher.set_duty(10.0, 5.0);  // teaching 5 s of every 10 s
   LoopConfig c;
-  ControlLoop loop(s.world, &s.learner, s.teacher, c);
+  ControlLoop loop(s.world, s.learner, s.teacher, c);
   loop.run(400);
   const TickLog& log = loop.log();
   int taught = 0, own = 0;
@@ -85,7 +87,7 @@ TEST_CASE("the log is a ring: the newest rows survive and dropped ones are count
   PolicyScenario s;
   LoopConfig c;
   c.log_capacity = 50;
-  ControlLoop loop(s.world, &s.learner, s.teacher, c);
+  ControlLoop loop(s.world, s.learner, s.teacher, c);
   loop.run(120);
   CHECK(loop.log().size() == 50);
   CHECK(loop.log().dropped() == 70);
@@ -96,9 +98,9 @@ TEST_CASE("bad loop settings are refused") {
   PolicyScenario s;
   LoopConfig c;
   c.rate_hz = 2000;
-  CHECK_THROWS_WITH_AS(ControlLoop(s.world, &s.learner, s.teacher, c), doctest::Contains("[1, 1000]"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(ControlLoop(s.world, s.learner, s.teacher, c), doctest::Contains("[1, 1000]"), std::invalid_argument);
   PolicyLearner wrong(3, std::vector<int>(5, 2));
-  CHECK_THROWS_WITH_AS(ControlLoop(s.world, &wrong, s.teacher, LoopConfig{}), doctest::Contains("5 sensors"),
+  CHECK_THROWS_WITH_AS(ControlLoop(s.world, wrong, s.teacher, LoopConfig{}), doctest::Contains("5 sensors"),
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(parse_pacing("fast"), doctest::Contains("'virtual', 'realtime'"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(parse_overrun("drop"), doctest::Contains("'skip', 'late'"), std::invalid_argument);

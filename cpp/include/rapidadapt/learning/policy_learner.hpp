@@ -5,11 +5,13 @@
 // its own; CPT_i[b, d] = P(S_i = d | B = b) follows the kept counts n_{i,d,b}.
 // The posterior is Bel(B) = beta pi(B) prod_i lambda_i(B), lambda_i(B) = CPT_i lambda(s_i)
 // (Eq. 3.2/3.3). observe() and posterior() allocate nothing.
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "rapidadapt/learning/evidence_store.hpp"
+#include "rapidadapt/learning/learner.hpp"
 
 namespace rapidadapt {
 
@@ -19,10 +21,8 @@ using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXb = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-struct PolicyVerdict {
-  Verdict prior;
-  std::vector<Verdict> sensors;  // one per sensor, for the store (i, s_i)
-};
+// prior: the behavior store's verdict; sensors[i]: the verdict of the store (i, s_i).
+using PolicyVerdict = LearnerVerdict;
 
 struct PolicyTrace {
   Eigen::Array<bool, Eigen::Dynamic, 1> prior_kept;
@@ -34,41 +34,44 @@ struct PolicyTrace {
   Eigen::VectorXd stored;  // all kept data (prior store + proposition stores) after each datum
 };
 
-class PolicyLearner {
+class PolicyLearner final : public Learner {
  public:
   // m >= 2 behaviors; sensor_states[i] >= 2 states of sensor i (at least one sensor).
   PolicyLearner(int m, std::vector<int> sensor_states, KeepingRule rule = SignificanceConfig{});
+  // From checkpoint_payload(); throws std::invalid_argument or nlohmann::json::exception.
+  static PolicyLearner from_checkpoint_payload(const std::string& payload);
 
   // states: one state per sensor. Throws std::invalid_argument on a bad state or behavior.
-  const PolicyVerdict& observe(const int* states, int b);
+  const PolicyVerdict& observe(const int* states, int b) override;
   PolicyTrace observe_sequence(const Eigen::Ref<const RowMatrixXi>& states,
                                const Eigen::Ref<const Eigen::VectorXi>& behaviors);
 
-  int behaviors() const { return prior_store_.behaviors(); }
-  int sensors() const { return static_cast<int>(sensor_states_.size()); }
-  const std::vector<int>& sensor_states() const { return sensor_states_; }
-  const KeepingRule& rule() const { return prior_store_.rule(); }
+  std::string type_name() const override { return "PolicyLearner"; }
+  int behaviors() const override { return prior_store_.behaviors(); }
+  const std::vector<int>& sensor_states() const override { return sensor_states_; }
+  const KeepingRule& rule() const override { return prior_store_.rule(); }
 
-  const Eigen::VectorXd& prior() const { return prior_; }
+  const Eigen::VectorXd& prior() const override { return prior_; }
   const RowMatrixXd& cpt(int i) const;  // (m, sensor_states[i]); rows sum to one
   const EvidenceStore& prior_store() const { return prior_store_; }
   const EvidenceStore& store(int i, int d) const;
   EvidenceStore& mutable_prior_store() { return prior_store_; }  // for checkpoints; refresh() after
   EvidenceStore& mutable_store(int i, int d);
   void refresh();
-  double stored() const;  // kept data over all stores
+  double stored() const override;  // kept data over all stores
 
   // Bel(B | hard evidence s) into out (m entries). Validates the states.
-  void posterior(const int* states, double* out) const;
+  void posterior(const int* states, double* out) const override;
   // Bel(B | soft evidence): lambdas[i] is the likelihood vector over sensor i's states.
   Eigen::VectorXd posterior_soft(const std::vector<Eigen::VectorXd>& lambdas) const;
   RowMatrixXd posterior_batch(const Eigen::Ref<const RowMatrixXi>& states) const;
-  int act(const int* states) const;  // argmax Bel, lowest index on ties
+  int act(const int* states) const override;  // argmax Bel, lowest index on ties
   // The behavior network B -> S1..Sn with the current prior and CPTs, for the general engine
   // (names "B", "S1".."Sn"); its beliefs equal posterior() to rounding.
   BeliefNetwork to_network() const;
 
-  void check_states(const int* states) const;
+  std::string checkpoint_payload() const override;
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<PolicyLearner>(*this); }
 
  private:
   int store_index(int i, int d) const { return offsets_[static_cast<std::size_t>(i)] + d; }

@@ -1,9 +1,14 @@
 #pragma once
 // The preference learner of thesis chapter 3 (DESIGN 4.5): one evidence store over the behavior
-// node B; the prior P(B) follows the kept counts.
+// node B; the prior P(B) follows the kept counts. It has no sensor model: through the learner
+// contract (learner.hpp) it ignores the states, its posterior is the prior and it acts on argmax P(B).
+#include <memory>
+#include <string>
+#include <vector>
+
 #include <Eigen/Core>
 
-#include "rapidadapt/learning/evidence_store.hpp"
+#include "rapidadapt/learning/learner.hpp"
 
 namespace rapidadapt {
 
@@ -17,24 +22,39 @@ struct PreferenceTrace {
   Eigen::VectorXd stored;  // kept count after each datum
 };
 
-class PreferenceLearner {
+class PreferenceLearner final : public Learner {
  public:
   explicit PreferenceLearner(int m, KeepingRule rule = SignificanceConfig{});
+  // From checkpoint_payload(); throws std::invalid_argument or nlohmann::json::exception.
+  static PreferenceLearner from_checkpoint_payload(const std::string& payload);
 
   Verdict observe(int b);  // throws std::invalid_argument unless 0 <= b < m
   PreferenceTrace observe_sequence(const Eigen::Ref<const Eigen::VectorXi>& behaviors);
 
-  int behaviors() const { return store_.behaviors(); }
-  const Eigen::VectorXd& prior() const { return prior_; }
   const Eigen::VectorXd& counts() const { return store_.counts(); }
   int choice() const;  // argmax prior, lowest index on ties
   const EvidenceStore& store() const { return store_; }
   EvidenceStore& mutable_store() { return store_; }  // for checkpoints; call refresh() after
   void refresh();
 
+  // The learner contract.
+  std::string type_name() const override { return "PreferenceLearner"; }
+  int behaviors() const override { return store_.behaviors(); }
+  const std::vector<int>& sensor_states() const override { return no_sensors_; }
+  const KeepingRule& rule() const override { return store_.rule(); }
+  const LearnerVerdict& observe(const int* states, int b) override;  // states ignored (may be null)
+  const Eigen::VectorXd& prior() const override { return prior_; }
+  void posterior(const int* states, double* out) const override;     // = prior()
+  int act(const int* /*states*/) const override { return choice(); }
+  double stored() const override { return store_.total(); }
+  std::string checkpoint_payload() const override;
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<PreferenceLearner>(*this); }
+
  private:
   EvidenceStore store_;
   Eigen::VectorXd prior_;
+  std::vector<int> no_sensors_;
+  LearnerVerdict verdict_;
 };
 
 }  // namespace rapidadapt

@@ -7,10 +7,11 @@
 // folder, fsync, rename, fsync of the folder): a crash mid-write leaves the previous checkpoint as
 // it was. load_model refuses a truncated, corrupted, wrong-version or wrong-type file with a
 // CheckpointError that says which, and never half-loads.
+#include <memory>
 #include <stdexcept>
 #include <string>
-#include <variant>
 
+#include "rapidadapt/learning/learner.hpp"
 #include "rapidadapt/learning/policy_learner.hpp"
 #include "rapidadapt/learning/preference_learner.hpp"
 
@@ -29,15 +30,14 @@ class FileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-using Learner = std::variant<PreferenceLearner, PolicyLearner>;
+// The sealed document of any learner: its type_name() as the type, its checkpoint_payload().
+std::string checkpoint_text(const Learner& learner);
+// Rebuilds the learner a checkpoint_text() holds; the types known are the library's learners
+// (PreferenceLearner, PolicyLearner). Throws CheckpointError naming what is wrong.
+std::unique_ptr<Learner> learner_from_checkpoint(const std::string& text, const std::string& origin = "checkpoint");
 
-std::string checkpoint_text(const PreferenceLearner& learner);
-std::string checkpoint_text(const PolicyLearner& learner);
-Learner learner_from_checkpoint(const std::string& text, const std::string& origin = "checkpoint");
-
-void save_model(const PreferenceLearner& learner, const std::string& path);
-void save_model(const PolicyLearner& learner, const std::string& path);
-Learner load_model(const std::string& path);
+void save_model(const Learner& learner, const std::string& path);
+std::unique_ptr<Learner> load_model(const std::string& path);
 PreferenceLearner load_preference_learner(const std::string& path);
 PolicyLearner load_policy_learner(const std::string& path);
 

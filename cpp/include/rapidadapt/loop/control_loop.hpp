@@ -3,7 +3,8 @@
 //
 // One tick: the world's current sensor states s; the teacher's command o (or none) and its
 // demonstration d (o itself unless the teacher labels otherwise, see Teacher); if d, the learner
-// observes (s, d); Bel = learner's posterior(s); the action is o when commanded, else argmax Bel;
+// observes (s, d); Bel = learner's posterior(s); the action is o when commanded, else the
+// learner's act(s) (argmax Bel, lowest index on ties);
 // the world applies it and advances one control period (fixed physics sub-steps);
 // a finished trial puts the robot back at the start; the tick is recorded in the log.
 // After construction a tick allocates nothing and does no I/O.
@@ -16,11 +17,10 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
-#include <variant>
+#include <memory>
 #include <vector>
 
-#include "rapidadapt/learning/policy_learner.hpp"
-#include "rapidadapt/learning/preference_learner.hpp"
+#include "rapidadapt/learning/learner.hpp"
 #include "rapidadapt/loop/teacher.hpp"
 #include "rapidadapt/loop/tick_log.hpp"
 #include "rapidadapt/world/world.hpp"
@@ -54,14 +54,14 @@ struct PacingReport {
   double p50_us = 0.0, p99_us = 0.0, max_us = 0.0;
 };
 
-// The learner the loop drives (not owned).
-using LearnerRef = std::variant<PreferenceLearner*, PolicyLearner*>;
-
 class ControlLoop {
  public:
   // world, learner and teacher must outlive the loop. The learner's behaviors must not exceed the
-  // world's, and a policy learner needs one sensor per range sensor with matching state counts.
-  ControlLoop(World& world, LearnerRef learner, Teacher& teacher, LoopConfig config = {});
+  // world's, and a learner with a sensor model needs one sensor per range sensor with matching
+  // state counts (the world's discretizer).
+  ControlLoop(World& world, Learner& learner, Teacher& teacher, LoopConfig config = {});
+  // The same, the loop owning the learner (e.g. an adapter made for it).
+  ControlLoop(World& world, std::unique_ptr<Learner> learner, Teacher& teacher, LoopConfig config = {});
 
   void tick();
   // Runs `ticks` ticks with the configured pacing. After every tick, between ticks, calls
@@ -78,7 +78,8 @@ class ControlLoop {
   const PacingReport& pacing_report() const { return report_; }
   World& world() { return world_; }
   Teacher& teacher() { return teacher_; }
-  const LearnerRef& learner() const { return learner_; }
+  Learner& learner() { return learner_; }
+  const Learner& learner() const { return learner_; }
 
  private:
   void observe(const int* states, int behavior, Eigen::Index row);
@@ -87,7 +88,8 @@ class ControlLoop {
   void summarize_lateness();
 
   World& world_;
-  LearnerRef learner_;
+  std::unique_ptr<Learner> owned_learner_;  // null unless the loop owns its learner
+  Learner& learner_;
   Teacher& teacher_;
   LoopConfig config_;
   double period_;

@@ -16,7 +16,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "rapidadapt/loop/control_loop.hpp"
@@ -81,17 +80,17 @@ class Scenario {
   Teacher& teacher() { return *teacher_; }
   ControlLoop& loop() { return *loop_; }
   const ControlLoop& loop() const { return *loop_; }
-  // The learner, as the variant the loop drives; replace_learner() swaps in a loaded checkpoint.
-  std::variant<PreferenceLearner, PolicyLearner>& learner() { return *learner_; }
-  const std::variant<PreferenceLearner, PolicyLearner>& learner() const { return *learner_; }
-  void replace_learner(std::variant<PreferenceLearner, PolicyLearner> learner);
+  // The learner the loop drives; replace_learner() swaps in a loaded checkpoint of the same type.
+  Learner& learner() { return *learner_; }
+  const Learner& learner() const { return *learner_; }
+  void replace_learner(std::unique_ptr<Learner> learner);
 
  private:
   void build_loop(const LoopConfig& config);
   ScenarioSpec spec_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Teacher> teacher_;
-  std::unique_ptr<std::variant<PreferenceLearner, PolicyLearner>> learner_;
+  std::unique_ptr<Learner> learner_;
   std::unique_ptr<ControlLoop> loop_;
 };
 
