@@ -6,7 +6,7 @@ The scenarios' teachers teach on every tick, so the robot drives the same route 
 learner thinks: the ADWIN baseline learns offline from the run's logged demonstrations and is
 measured exactly as the others. Window's n is the significance rule's largest store; Forgetting's
 decay is searched so that its adaptation time is at most ours on the clean teacher, then held for
-the noisy one. Measures (DESIGN 9, rapidadapt.experiments.runs.measure): adaptation time, time to
+the noisy one. Measures (design.md §9, rapidadapt.experiments.runs.measure): adaptation time, time to
 P >= 0.95, rapidness, kept data, and wrong choices in the second half of each teaching period.
 """
 from __future__ import annotations

@@ -6,6 +6,6 @@
 namespace rapidadapt::bindings {
 void bind_learning(pybind11::module_& m);  // confidence, keeping rules, evidence stores, learners, measures
 void bind_network(pybind11::module_& m);   // BeliefNetwork
-void bind_world(pybind11::module_& m);     // World, sensors, arenas, teachers, rendering
-void bind_loop(pybind11::module_& m);      // ControlLoop, tick log
+void bind_world(pybind11::module_& m);     // World, sensors, arenas, rendering
+void bind_loop(pybind11::module_& m);      // teachers, ControlLoop and its log, Scenario, Run
 }

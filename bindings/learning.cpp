@@ -129,7 +129,7 @@ void bind_store(py::module_& m) {
       .def_readonly("guarded", &Verdict::guarded, "kept by the liveness guard although E < theta")
       .def("__repr__", &verdict_repr);
 
-  py::class_<EvidenceStore>(m, "EvidenceStore", "One store of kept data over m behaviors (DESIGN 4.4).")
+  py::class_<EvidenceStore>(m, "EvidenceStore", "One store of kept data over m behaviors (design.md §4.4).")
       .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("offer", &EvidenceStore::offer, py::arg("j"))
       .def("offer_batch",

@@ -13,7 +13,6 @@
 #include "rapidadapt/world/discretizer.hpp"
 #include "rapidadapt/world/range_sensors.hpp"
 #include "rapidadapt/world/render.hpp"
-#include "rapidadapt/loop/teacher.hpp"
 #include "rapidadapt/world/world.hpp"
 
 namespace py = pybind11;
@@ -62,47 +61,6 @@ Arena arena_from(const py::object& spec) {
   if (py::hasattr(spec, "__fspath__")) return load_arena(py::str(spec.attr("__fspath__")()).cast<std::string>());
   throw py::type_error("World: arena must be a built-in name (str), a path to a .json file or an Arena, got " +
                        std::string(py::str(py::type::of(spec).attr("__name__"))));
-}
-
-int behavior_of(const py::handle& h) {
-  if (py::isinstance<py::str>(h)) return behavior_from_name(h.cast<std::string>());
-  return h.cast<int>();
-}
-
-Policy policy_of(const py::handle& h) {
-  if (py::isinstance<py::str>(h)) return policy_from_name(h.cast<std::string>());
-  return h.cast<Policy>();
-}
-
-// Lets Python subclasses of Teacher implement decide(t, world).
-class PyTeacher : public Teacher {
- public:
-  explicit PyTeacher(std::uint64_t seed) : Teacher(seed) {}
-  std::optional<int> decide(double t, const World& world) override {
-    py::gil_scoped_acquire gil;
-    py::function f = py::get_override(static_cast<const Teacher*>(this), "decide");
-    if (!f) throw std::runtime_error("Teacher subclass must define decide(self, t, world)");
-    py::object r = f(t, py::cast(&world, py::return_value_policy::reference));
-    if (r.is_none()) return std::nullopt;
-    return r.cast<int>();
-  }
-  bool episode_over(double t, const World& world) override {
-    py::gil_scoped_acquire gil;
-    py::function f = py::get_override(static_cast<const Teacher*>(this), "episode_over");
-    if (!f) return false;
-    return f(t, py::cast(&world, py::return_value_policy::reference)).cast<bool>();
-  }
-  using Teacher::decide;
-};
-
-// Calls a Python function f(t, world) -> int | None.
-FunctionTeacher::Function python_function(py::function f) {
-  return [f = std::move(f)](double t, const World& world) -> std::optional<int> {
-    py::gil_scoped_acquire gil;
-    py::object r = f(t, py::cast(&world, py::return_value_policy::reference));
-    if (r.is_none()) return std::nullopt;
-    return r.cast<int>();
-  };
 }
 
 const char* kind_name(RegionKind k) {
@@ -308,73 +266,6 @@ void bind_world_class(py::module_& m) {
            "RGB image (H, W, 3) uint8 of arena, robot, rays and trail.");
 }
 
-void bind_teachers(py::module_& m) {
-  py::enum_<Policy>(m, "Policy").value("avoid", Policy::avoid).value("approach", Policy::approach);
-
-  py::class_<Teacher, PyTeacher>(m, "Teacher", "The simulated user at the joystick; subclass and define decide(t, world).")
-      .def(py::init<std::uint64_t>(), "seed"_a = 0)
-      .def("command", &Teacher::command, "t"_a, "world"_a, "The demonstrated behavior now, or None when not teaching.")
-      .def("episode_over", &Teacher::episode_over, "t"_a, "world"_a)
-      .def("set_duty", &Teacher::set_duty, "period"_a, "on"_a)
-      .def("set_error_rate", &Teacher::set_error_rate, "p"_a)
-      .def("reseed", &Teacher::reseed, "seed"_a)
-      .def("teaching", &Teacher::teaching, "t"_a)
-      .def_property_readonly("error_rate", &Teacher::error_rate)
-      .def_property_readonly("duty_period", &Teacher::duty_period)
-      .def_property_readonly("duty_on", &Teacher::duty_on)
-      .def_property_readonly("steps", &Teacher::steps)
-      .def_property_readonly("last_decision", &Teacher::last_decision,
-                             "What the policy wanted at the last command(), teaching or not (-1: none).")
-      .def_property_readonly("last_alternative", &Teacher::last_alternative,
-                             "What the previous policy would have wanted then (-1: none).")
-      .def_property_readonly("last_demonstration", &Teacher::last_demonstration,
-                             "The datum the last command() gave the learner, or None.");
-
-  py::class_<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
-      .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed, const std::string& teaches) {
-             PreferenceTeacher::Schedule s;
-             for (const auto& item : schedule) {
-               const auto pair = item.cast<py::tuple>();
-               if (pair.size() != 2) throw std::invalid_argument("PreferenceTeacher: schedule entries are (time, behavior) pairs");
-               s.emplace_back(pair[0].cast<double>(), behavior_of(pair[1]));
-             }
-             return PreferenceTeacher(std::move(s), episode_timeout, seed, parse_preference_teaching(teaches));
-           }),
-           "schedule"_a = py::list(py::make_tuple(py::make_tuple(0.0, "right"))), "episode_timeout"_a = 600.0, "seed"_a = 0,
-           "teaches"_a = "route")
-      .def_property_readonly("teaches", [](const PreferenceTeacher& t) { return std::string(to_string(t.teaches())); })
-      .def("preference", &PreferenceTeacher::preference, "t"_a)
-      .def_property_readonly("trials", &PreferenceTeacher::trials)
-      .def_property_readonly("failures", &PreferenceTeacher::failures)
-      .def_property_readonly("last_turn", &PreferenceTeacher::last_turn)
-      .def_property_readonly("schedule", &PreferenceTeacher::schedule)
-      .def_readwrite("heading_tolerance_deg", &PreferenceTeacher::heading_tolerance_deg);
-
-  py::class_<PolicyTeacher, Teacher>(m, "PolicyTeacher", "avoid / approach over the range sensors, on a schedule of steps.")
-      .def(py::init([](const py::list& schedule, double near, double front_cone_deg, std::uint64_t seed) {
-             PolicyTeacher::Schedule s;
-             for (const auto& item : schedule) {
-               const auto pair = item.cast<py::tuple>();
-               if (pair.size() != 2) throw std::invalid_argument("PolicyTeacher: schedule entries are (step, policy) pairs");
-               s.emplace_back(pair[0].cast<std::int64_t>(), policy_of(pair[1]));
-             }
-             return PolicyTeacher(std::move(s), near, front_cone_deg, seed);
-           }),
-           "schedule"_a = py::list(py::make_tuple(py::make_tuple(0, "avoid"), py::make_tuple(200, "approach"))),
-           "near"_a = 1.0, "front_cone_deg"_a = 20.0, "seed"_a = 0)
-      .def("policy", [](const PolicyTeacher& t, std::int64_t step) { return policy_name(t.policy(step)); }, "step"_a)
-      .def_static("act", [](const py::object& policy, const World& w, double near, double cone) {
-                    return PolicyTeacher::act(policy_of(policy), w, near, cone);
-                  }, "policy"_a, "world"_a, "near"_a = 1.0, "front_cone_deg"_a = 20.0)
-      .def_property_readonly("near", &PolicyTeacher::near);
-
-  py::class_<FunctionTeacher, Teacher>(m, "FunctionTeacher", "A Python function f(t, world) -> int | None as teacher.")
-      .def(py::init([](py::function f, std::uint64_t seed) { return FunctionTeacher(python_function(std::move(f)), seed); }),
-           "function"_a, "seed"_a = 0);
-
-  m.def("behavior_from_name", &behavior_from_name, "name"_a);
-}
-
 }  // namespace
 
 void bind_world(py::module_& m) {
@@ -382,7 +273,6 @@ void bind_world(py::module_& m) {
   bind_sensors(m);
   bind_config(m);
   bind_world_class(m);
-  bind_teachers(m);
 }
 
 }  // namespace rapidadapt::bindings

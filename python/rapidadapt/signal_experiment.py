@@ -1,6 +1,6 @@
 """The thesis' preference-switching scenario at signal level (no world): the user teaches each
 behavior for a fixed period in turn, one datum per control tick; every keeping rule learns the
-same stream. Reports, per switch, the measures of DESIGN 9."""
+same stream. Reports, per switch, the measures of design.md §9."""
 from __future__ import annotations
 
 import dataclasses

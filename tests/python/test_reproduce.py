@@ -36,7 +36,7 @@ def test_every_target_writes_data_plots_and_report(short_results, name):
 
 
 def _adaptation_from_columns(prior: np.ndarray, begin: int, end: int, label: int) -> int:
-    """DESIGN 9 by hand, independent of the library: the first tick from which argmax prior is the
+    """design.md §9 by hand, independent of the library: the first tick from which argmax prior is the
     new behavior up to the period's end."""
     choice = prior.argmax(axis=1)
     for i in range(begin, end):

@@ -20,7 +20,7 @@ namespace {
 using nlohmann::json;
 
 // The built-in scenarios of the thesis' experiments. Simulated robots may run faster than the
-// PeopleBot (DESIGN 5); the virtual ones use 0.3 m/s and 45 deg/s so a trial takes tens of
+// PeopleBot (design.md §5); the virtual ones use 0.3 m/s and 45 deg/s so a trial takes tens of
 // seconds; preference_peoplebot is the real robot's 3.6.2 setting (5 Hz, 90 mm/s, 15 deg/s).
 const std::map<std::string, const char*>& builtin_texts() {
   static const std::map<std::string, const char*> texts = {

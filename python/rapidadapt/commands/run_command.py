@@ -309,7 +309,7 @@ def u_value(text: str) -> float:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="run one scenario in virtual time: summary, log.csv, plots",
-                       description="Runs one scenario in virtual time and reports its measures (DESIGN 9). "
+                       description="Runs one scenario in virtual time and reports its measures (design.md §9). "
                                    "Writes DIR/log.csv, DIR/summary.json, DIR/scenario.json and, unless "
                                    "--no-plots, DIR/belief.png and DIR/trajectory.png.")
     add_scenario_argument(p)

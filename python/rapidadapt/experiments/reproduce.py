@@ -128,7 +128,7 @@ def preference_corridor(ctx: Context) -> Section:
         Row("adaptation after left→right", _fmt(adapt[1]) if len(adapt) > 1 else "—", "3.75 s", ""),
         Row(f"rapidness ({interval:.0f} s between changes)", ", ".join(_rapid(x) for x in rap), "20",
             "Ours adapts after 12 contradicting data (0.6 s at 20 Hz): the `decision` criterion and liveness guard "
-            "(DESIGN 4.3) replace the thesis' literal E_j test, which locks out a third behavior. The thesis' 3.75 s "
+            "(design.md §4.3) replace the thesis' literal E_j test, which locks out a third behavior. The thesis' 3.75 s "
             "is its Table 3.1 entry for θ = 1e-6, Δ = 0.5; see table-3.1 for ours over that grid."),
         Row("kept data (bounded)", f"{r.kept.max():.0f} at most", "small, flat (Fig. 3.17)", ""),
         Row("time to P(new) ≥ 0.95", _fmt(r.switches[0].reach_95_s), "reached (Fig. 3.19)",
@@ -234,7 +234,7 @@ def table_3_1(ctx: Context) -> Section:
             "one minute of the first, then the second): ours with the default `decision` criterion, with `observed` "
             "(both with the liveness guard, which makes them agree), and with the thesis' rule to the letter "
             "(`observed`, no guard). With three behaviors, or Δ < 0.5, the literal rule never adapts (the lockout of "
-            "DESIGN 4.3), so the table uses two behaviors; the thesis' own figures for Δ < 0.5 cannot come from the "
+            "design.md §4.3), so the table uses two behaviors; the thesis' own figures for Δ < 0.5 cannot come from the "
             "rule as printed. Each follows the thesis' trend (smaller θ or Δ: slower); the guard makes ours faster, "
             "because a contradicting datum is always kept.")
     return Section("table-3.1", "Adaptation time over θ and Δ (Table 3.1)", rows, {"grid": grid}, [path], text,
@@ -375,7 +375,7 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
                     ", ".join(f"{100 * a:.0f} %" for a in late_none) + ")", "—",
                     "How far the robot got, adapted or not."))
     rows.append(Row("with forget='none' in the proposition stores", ", ".join(_fmt(s.adaptation_s) for s in none.switches),
-                    "—", "DESIGN 4.6's open question: eviction on a switch is what makes the policy stores adapt fast."))
+                    "—", "design.md §4.6's open question: eviction on a switch is what makes the policy stores adapt fast."))
     rows.append(Row("robot's own actions after the switch (user lets go half the time)",
                     f"{100 * own['informative_agree']:.0f} % of {own['informative_ticks']} informative ticks follow the new "
                     f"policy ({100 * own['own_agree']:.0f} % of all {own['own_ticks']} own ticks)", "follows the new policy", ""))
@@ -439,7 +439,7 @@ def baselines(ctx: Context) -> Section:
           "|---|---|---|---|---|---|"]
     md += [f"| {t['scenario']} | {t['rule']} | {', '.join(_fmt(a) for a in t['adaptation_s'])} | "
            f"{', '.join(_rapid(x) for x in t['rapidness'])} | {t['wrong_stable']} | {t['kept']:.0f} |" for t in table]
-    text = ("Every scenario with the significance rule and the baselines of DESIGN 4.7 in the same learner, the same "
+    text = ("Every scenario with the significance rule and the baselines of design.md §4.7 in the same learner, the same "
             "world and seed. Window(n) holds as much as the significance rule's largest store, Forgetting has the "
             "same memory (decay 1 − 1/n). 'Wrong in stable halves' counts ticks in the second half of each teaching "
             "period where the learner's choice (preferences: argmax prior; policies: argmax Bel) is not what the user "

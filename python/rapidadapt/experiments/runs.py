@@ -1,4 +1,4 @@
-"""One scenario run in the world and its measures (DESIGN 9), shared by `run`, `reproduce` and
+"""One scenario run in the world and its measures (design.md §9), shared by `run`, `reproduce` and
 `sweep`. A scenario is handled as the dict of its JSON (``spec``); every number reported is
 computed from the run's log, so a CSV of that log gives the same figures back
 (``measure(spec, log)`` accepts either)."""
@@ -132,7 +132,7 @@ def periods(spec: Mapping[str, Any], ticks: int) -> list[Period]:
 
 @dataclasses.dataclass(frozen=True)
 class SwitchMeasure:
-    """The measures of one switch (DESIGN 9). Times in seconds; inf: never within the period."""
+    """The measures of one switch (design.md §9). Times in seconds; inf: never within the period."""
     time_s: float
     to: str
     adaptation_s: float     # from the switch until the learner's choice is the new one for good
@@ -150,7 +150,7 @@ def _seconds(ticks: int, rate: float) -> float:
 
 
 def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.ndarray | None = None) -> list[SwitchMeasure]:
-    """Per switch (every period but the first), the measures of DESIGN 9 from the log alone.
+    """Per switch (every period but the first), the measures of design.md §9 from the log alone.
     `kept`, if given, is the learner's stored data per tick."""
     rate = float(spec["rate_hz"])
     n = len(log["time"])

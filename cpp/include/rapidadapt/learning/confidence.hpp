@@ -1,5 +1,5 @@
 #pragma once
-// Dirichlet degree of confidence and its exact change (DESIGN 4.1-4.2, thesis Eq. 3.7-3.14).
+// Dirichlet degree of confidence and its exact change (design.md §4.1–§4.2, thesis Eq. 3.7-3.14).
 //
 // For Dirichlet parameters alpha (m >= 2, every alpha_k finite and > 0) and an integration limit
 // u in (0, 0.5], behavior k's region is the simplex corner {w : w_k >= 1 - u}, and

@@ -1,5 +1,5 @@
 #pragma once
-// Counts to a probability distribution (DESIGN 4.5-4.6).
+// Counts to a probability distribution (design.md §4.9).
 #include <Eigen/Core>
 
 #include "rapidadapt/learning/keeping_rule.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The thesis' "secondary database" (DESIGN 4.4): one store per Dirichlet over m behaviors.
+// The thesis' "secondary database" (design.md §4.4): one store per Dirichlet over m behaviors.
 //
 // Each offered datum (a behavior index j) is judged by the store's keeping rule. Kept data are held
 // in arrival order with their counts; with SignificanceConfig and forget = "switch", keeping a datum

@@ -1,11 +1,11 @@
 #pragma once
-// Keeping rules: which offered data an evidence store keeps (DESIGN 4.3, 4.7).
+// Keeping rules: which offered data an evidence store keeps (design.md §4.3, §4.7).
 //
 // SignificanceConfig is the thesis' rule: keep a datum when the change E it makes to the
 // Dirichlet degree of confidence is at least theta. The baselines exist to be beaten in the same
 // learners and runs: KeepAll (every datum counted, Eq. 3.4/3.5), Window (the last n data) and
 // Forgetting (exponentially decayed, fractional counts).
-// Every rule also names the estimator that turns its counts into probabilities (DESIGN 4.5-4.6).
+// Every rule also names the estimator that turns its counts into probabilities (design.md §4.9).
 #include <string>
 #include <variant>
 

@@ -37,7 +37,8 @@ class Learner {
  public:
   virtual ~Learner() = default;
 
-  // The learner's type as named in scenario files and checkpoints, e.g. "PolicyLearner".
+  // The learner's type as named in checkpoints, e.g. "PolicyLearner" (a scenario file names it
+  // by kind: "policy").
   virtual std::string type_name() const = 0;
   virtual int behaviors() const = 0;
   // States per sensor; empty when the learner has no sensor model (a preference learner).

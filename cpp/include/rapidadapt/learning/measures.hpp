@@ -1,5 +1,5 @@
 #pragma once
-// The measures of DESIGN 9, on per-tick series. A teaching period is the tick range
+// The measures of design.md §9, on per-tick series. A teaching period is the tick range
 // [begin, end) during which the teacher demonstrates `label`; its switch is at tick `begin`.
 // Results count ticks (multiply by the control period for seconds); -1 means "never".
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #pragma once
-// The policy learner of thesis chapter 4 (DESIGN 4.6): the behavior store of the preference
+// The policy learner of thesis chapter 4 (design.md §4.6): the behavior store of the preference
 // learner for the prior P(B), plus one evidence store per sensor proposition (sensor i, state d)
 // over behaviors. Observing (s, b) offers b to the store (i, s_i) of every sensor, each judged on
 // its own; CPT_i[b, d] = P(S_i = d | B = b) follows the kept counts n_{i,d,b}.

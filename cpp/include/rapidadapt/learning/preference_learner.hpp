@@ -1,5 +1,5 @@
 #pragma once
-// The preference learner of thesis chapter 3 (DESIGN 4.5): one evidence store over the behavior
+// The preference learner of thesis chapter 3 (design.md §4.5): one evidence store over the behavior
 // node B; the prior P(B) follows the kept counts. It has no sensor model: through the learner
 // contract (learner.hpp) it ignores the states, its posterior is the prior and it acts on argmax P(B).
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of learners (DESIGN 7): the configuration and every store's full contents, so
+// Checkpoints of learners (design.md §7): the configuration and every store's full contents, so
 // learning resumes exactly where it stopped (the same verdicts after a resume as without a stop).
 //
 // File layout: one header line "rapidadapt-model <version> <type> <payload bytes> <crc32 hex>\n",

@@ -1,5 +1,5 @@
 #pragma once
-// The fixed-rate control loop (DESIGN 3, 7): sense -> teach/learn -> infer -> act -> step.
+// The fixed-rate control loop (design.md §3, §7): sense -> teach/learn -> infer -> act -> step.
 //
 // One tick: the world's current sensor states s; the teacher's command o (or none) and its
 // demonstration d (o itself unless the teacher labels otherwise, see Teacher); if d, the learner

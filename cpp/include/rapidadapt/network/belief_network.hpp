@@ -1,6 +1,6 @@
 #pragma once
 // A discrete Bayesian network on a polytree, solved with Pearl's lambda/pi message passing
-// (thesis Eq. 3.1-3.3; Pearl 1988, ch. 4.3). DESIGN 4.8.
+// (thesis Eq. 3.1-3.3; Pearl 1988, ch. 4.3). design.md §4.8.
 //
 // Contract
 // - Variables have a name (unique, non-empty) and a cardinality >= 1; states are 0..card-1.
