@@ -11,7 +11,7 @@ import os
 import sys
 
 from . import signal_experiment
-from .commands import animate_command, reproduce_command, run_command, sweep_command
+from .commands import animate_command, reproduce_command, run_command, sweep_command, teach_command
 
 
 def _signal(args: argparse.Namespace) -> int:
@@ -48,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     run_command.add_parser(sub)
     sweep_command.add_parser(sub)
     animate_command.add_parser(sub)
+    teach_command.add_parser(sub)
     _add_signal(sub)
     return parser
 

@@ -259,8 +259,7 @@ def plot_trajectory(result: runs.RunResult, path: Path) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    spec = resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
-                        theta=args.theta, u=args.u, criterion=args.criterion)
+    spec = spec_from_args(args)
     out = output_folder(args.out)
     start = time.perf_counter()
     # the progress bar: the loop draws it on a terminal (runs.run_spec passes it on for preference runs)
@@ -307,13 +306,10 @@ def u_value(text: str) -> float:
         raise argparse.ArgumentTypeError(str(e).replace("--u ", "")) from None
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="run one scenario in virtual time: summary, log.csv, plots",
-                       description="Runs one scenario in virtual time and reports its measures (DESIGN 9). "
-                                   "Writes DIR/log.csv, DIR/summary.json, DIR/scenario.json and, unless "
-                                   "--no-plots, DIR/belief.png and DIR/trajectory.png.")
+def add_scenario_options(p: argparse.ArgumentParser, out: str) -> None:
+    """SCENARIO|FILE, --seed, --out and the options that change the scenario (also `teach`'s)."""
     add_scenario_argument(p)
-    add_common(p, out="results/run", seed=None)
+    add_common(p, out=out, seed=None)
     scenario_seed_help(p)
     p.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default: the scenario's)")
@@ -326,6 +322,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--u", type=u_value, default=None, metavar="U",
                    help="integration limit, 0 < U <= 0.5 (default: the scenario's)")
     p.add_argument("--criterion", choices=CRITERIA, default=None, help="significance criterion (default: the scenario's)")
+
+
+def spec_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The scenario of add_scenario_options' arguments, checked (resolve_spec)."""
+    return resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
+                        theta=args.theta, u=args.u, criterion=args.criterion)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run one scenario in virtual time: summary, log.csv, plots",
+                       description="Runs one scenario in virtual time and reports its measures (DESIGN 9). "
+                                   "Writes DIR/log.csv, DIR/summary.json, DIR/scenario.json and, unless "
+                                   "--no-plots, DIR/belief.png and DIR/trajectory.png.")
+    add_scenario_options(p, out="results/run")
     p.add_argument("--json", action="store_true", help="print the summary as JSON instead of a table")
     p.add_argument("--no-plots", action="store_true", help="skip belief.png and trajectory.png")
     p.set_defaults(handler=_run)

@@ -1,0 +1,317 @@
+"""The teaching window (pygame): the arena as World.render() draws it (walls, obstacles where they
+are now, the robot, its rays red near / green far, the trail) and a panel with Bel(B), the last
+datum kept or discarded, the store sizes, the mode, the time and the input-to-tick latency.
+
+interactive() is the realtime loop: it polls input about every millisecond while it waits for the
+next tick's deadline (start + k * period), runs the tick with what is held at that moment, and
+draws (at most about 60 frames a second)."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..experiments import runs
+from .inputs import FORWARD, LEFT, RIGHT, InputState, LatencyMeter
+from .session import InputRow, Session
+
+PANEL_W = 340
+ARENA_MAX = 640  # pixels: the arena image fits in ARENA_MAX x ARENA_MAX
+FRAME_S = 1.0 / 60.0
+POLL_S = 0.001
+
+KEYS_HELP = ("arrows / WASD: forward, left, right (held = teaching)", "1-9: behavior 1-9   nothing held: the robot drives",
+             "Space: pause   R: restart episode   Q / Esc: end")
+
+
+def load_pygame() -> Any:
+    """pygame, or a ValueError (exit 2) saying how to install it."""
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    try:
+        import pygame
+    except ImportError:
+        raise ValueError("teach needs pygame, which is not installed: pip install 'rapidadapt[teach]' "
+                         "(or pip install 'pygame>=2.5'); --replay with --headless works without it") from None
+    return pygame
+
+
+def has_display() -> bool:
+    """False where SDL can have no window: Linux without DISPLAY / WAYLAND_DISPLAY (unless SDL's
+    video driver is chosen, e.g. SDL_VIDEODRIVER=dummy)."""
+    if os.environ.get("SDL_VIDEODRIVER"):
+        return True
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+NO_DISPLAY = ("no display to open the window on (DISPLAY and WAYLAND_DISPLAY are not set): run it on a desktop, "
+              "or replay a recorded session with --replay inputs.csv --headless")
+
+
+def key_map(pygame: Any) -> dict[int, int]:
+    m = {pygame.K_UP: FORWARD, pygame.K_w: FORWARD, pygame.K_LEFT: LEFT, pygame.K_a: LEFT,
+         pygame.K_RIGHT: RIGHT, pygame.K_d: RIGHT}
+    for k in range(9):
+        m[getattr(pygame, f"K_{k + 1}")] = k
+    return m
+
+
+def behavior_label(b: int) -> str:
+    return runs.behavior_name(b)
+
+
+@dataclass
+class Status:
+    """What the panel shows besides the learner: mode, pacing, latency."""
+    paused: bool = False
+    replay: bool = False
+    overruns: int = 0
+    latency: dict = field(default_factory=dict)
+    last_latency_ms: float | None = None
+    message: str = ""
+
+
+class Window:
+    def __init__(self, pygame: Any, session: Session, title: str) -> None:
+        self.pg = pygame
+        self.session = session
+        try:
+            pygame.display.init()
+            pygame.font.init()
+        except pygame.error as e:
+            raise ValueError(f"cannot open the window ({e}): {NO_DISPLAY}") from None
+        x0, y0, x1, y1 = session.world.arena.bounds
+        self.scale = float(min(ARENA_MAX / max(x1 - x0, 1e-6), ARENA_MAX / max(y1 - y0, 1e-6), 120.0))
+        h, w, _ = session.world.render(scale=self.scale).shape
+        self.arena_size = (w, h)
+        size = (w + PANEL_W, max(h, 560))
+        try:
+            self.surface = pygame.display.set_mode(size)
+        except pygame.error as e:
+            raise ValueError(f"cannot open the window ({e}): {NO_DISPLAY}") from None
+        pygame.display.set_caption(title)
+        self.font = pygame.font.Font(None, 20)
+        self.big = pygame.font.Font(None, 28)
+        self.small = pygame.font.Font(None, 17)
+        self.joysticks: list = []
+        try:
+            pygame.joystick.init()
+            self.joysticks = [pygame.joystick.Joystick(i) for i in range(pygame.joystick.get_count())]
+        except pygame.error:
+            pass
+        self.last_datum: dict | None = None  # the last tick that taught something
+
+    def add_joystick(self, index: int) -> None:
+        try:
+            self.joysticks.append(self.pg.joystick.Joystick(index))
+        except self.pg.error:
+            pass
+
+    def note(self, row: dict) -> None:
+        if bool(row["teaching"][0]):
+            self.last_datum = {k: np.asarray(v)[0] for k, v in row.items()}
+
+    # --- drawing ---------------------------------------------------------------------------
+
+    def _text(self, s: str, x: int, y: int, font: Any = None, color=(230, 230, 230)) -> int:
+        img = (font or self.font).render(s, True, color)
+        self.surface.blit(img, (x, y))
+        return y + img.get_height() + 3
+
+    def draw(self, row: dict | None, status: Status) -> None:
+        pg, s = self.pg, self.session
+        image = np.ascontiguousarray(s.world.render(scale=self.scale))
+        h, w, _ = image.shape
+        self.surface.fill((28, 30, 36))
+        self.surface.blit(pg.image.frombuffer(image.tobytes(), (w, h), "RGB"), (0, 0))
+        x, y = w + 14, 10
+        name = s.spec.get("name", "")
+        y = self._text(f"{name}: {runs.rule_label(s.spec['learner']['rule'])}", x, y, self.font, (180, 190, 210))
+        teaching = row is not None and bool(row["teaching"][0])
+        if status.paused:
+            mode, color = "PAUSED", (240, 200, 60)
+        elif teaching:
+            mode, color = f"TEACHING: {behavior_label(int(row['demonstrated'][0]))}", (90, 200, 255)
+        elif row is not None:
+            mode, color = f"ROBOT: {behavior_label(int(row['action'][0]))}", (120, 230, 120)
+        else:
+            mode, color = "ready (hold a key to teach)", (200, 200, 200)
+        if status.replay:
+            mode += "  (replay)"
+        y = self._text(mode, x, y + 4, self.big, color)
+        t = float(row["time"][0]) + s.period if row is not None else 0.0
+        y = self._text(f"time {t:7.2f} s   tick {s.ticks}   {1 / s.period:g} Hz", x, y)
+        # Bel(B)
+        y = self._text("Bel(B | sensors)", x, y + 6, self.font, (180, 190, 210))
+        belief = np.asarray(row["belief"][0]) if row is not None else np.full(s.behaviors, 1.0 / s.behaviors)
+        best = int(np.argmax(belief))
+        bar_w = PANEL_W - 120
+        for j, p in enumerate(belief):
+            label = behavior_label(j)
+            self._text(label, x, y, self.font)
+            pg.draw.rect(self.surface, (60, 64, 74), (x + 64, y + 1, bar_w, 14))
+            pg.draw.rect(self.surface, (90, 200, 255) if j == best else (120, 130, 150),
+                         (x + 64, y + 1, int(round(bar_w * float(p))), 14))
+            self._text(f"{float(p):.2f}", x + 70 + bar_w, y, self.small)
+            y += 19
+        # last datum
+        d = self.last_datum
+        y += 6
+        if d is None:
+            y = self._text("last datum: none yet", x, y, self.font, (180, 190, 210))
+        else:
+            kept = bool(d["prior_kept"])
+            verdict = "KEPT" if kept else "discarded"
+            y = self._text(f"last datum: {behavior_label(int(d['demonstrated']))} at {float(d['time']):.2f} s",
+                           x, y, self.font, (180, 190, 210))
+            y = self._text(f"  prior P(B): {verdict}", x, y, self.font, (120, 230, 120) if kept else (230, 140, 120))
+            if "kept" in d and np.size(d["kept"]) and s.spec["learner"]["kind"] == "policy":
+                ks = np.asarray(d["kept"], dtype=bool)
+                cells = " ".join("K" if k else "." for k in ks)
+                y = self._text(f"  sensors S1..S{ks.size}: {cells}  ({int(ks.sum())} kept)", x, y, self.small)
+        # stores
+        y = self._text("stores (data kept)", x, y + 6, self.font, (180, 190, 210))
+        learner = s.learner
+        if s.spec["learner"]["kind"] == "policy":
+            y = self._text(f"  prior {len(learner.prior_store)}   all stores {learner.stored:g}", x, y, self.small)
+            states = learner.sensor_states
+            for d_ in range(max(states)):
+                sizes = [len(learner.store(i, d_)) if d_ < states[i] else 0 for i in range(learner.sensors)]
+                tag = "near" if d_ == 0 else "far " if d_ == 1 and max(states) == 2 else f"d{d_}  "
+                y = self._text(f"  {tag} " + " ".join(f"{n:3d}" for n in sizes), x, y, self.small)
+        else:
+            counts = learner.counts()
+            y = self._text(f"  {len(learner.store)} data: " + ", ".join(
+                f"{behavior_label(j)} {c:g}" for j, c in enumerate(counts)), x, y, self.small)
+        # latency
+        lat = status.latency
+        y += 6
+        if lat.get("events"):
+            last = f"last {status.last_latency_ms:.1f} ms   " if status.last_latency_ms is not None else ""
+            y = self._text(f"input->tick latency ({lat['events']} events)", x, y, self.font, (180, 190, 210))
+            y = self._text(f"  {last}p50 {lat['p50_ms']:.1f} ms  p99 {lat['p99_ms']:.1f} ms "
+                           f"({lat['p99_periods']:.2f} periods)", x, y, self.small)
+        else:
+            y = self._text("input->tick latency: no input yet", x, y, self.font, (180, 190, 210))
+        if status.overruns:
+            y = self._text(f"  late ticks (skipped deadlines): {status.overruns}", x, y, self.small, (230, 140, 120))
+        if status.message:
+            y = self._text(status.message, x, y + 4, self.small, (240, 200, 60))
+        y = max(y + 8, self.surface.get_height() - 3 * 18 - 8)
+        for line in KEYS_HELP:
+            y = self._text(line, x, y, self.small, (150, 155, 170))
+        pg.display.flip()
+
+    def save(self, path: Any) -> None:
+        self.pg.image.save(self.surface, str(path))
+
+    def close(self) -> None:
+        self.pg.display.quit()
+
+
+def interactive(window: Window, session: Session, inputs: InputState, *,
+                replay: Sequence[InputRow] | None = None, replay_source: str = "inputs.csv",
+                stop: Callable[[], bool] = lambda: False, on_tick: Callable[[int], None] | None = None,
+                clock: Callable[[], float] = time.perf_counter) -> tuple[Status, LatencyMeter]:
+    """Runs the session in realtime until its duration, Q / Esc / the window closed, or stop().
+    With `replay`, the recorded inputs drive it (keys other than Space and Q are ignored).
+    on_tick(k) is called after each tick (tests post key events from it)."""
+    pg = window.pg
+    keys = key_map(pg)
+    status = Status(replay=replay is not None)
+    meter = LatencyMeter()
+    period = session.period
+    row = None
+    last_draw = -1.0
+    quit_ = False
+
+    def handle(ev: Any, now: float) -> None:
+        nonlocal quit_
+        when = float(getattr(ev, "sent", now))  # posted events may carry their send time
+        if ev.type == pg.QUIT:
+            quit_ = True
+        elif ev.type == pg.KEYDOWN:
+            if ev.key in (pg.K_q, pg.K_ESCAPE):
+                quit_ = True
+            elif ev.key == pg.K_SPACE:
+                status.paused = not status.paused
+                inputs.clear() if status.paused else None
+            elif ev.key == pg.K_r and replay is None:
+                session.restart()
+            elif ev.key in keys and replay is None and not status.paused:
+                if inputs.press(ev.key, keys[ev.key]):
+                    meter.event(when)
+        elif ev.type == pg.KEYUP and ev.key in keys and replay is None:
+            if inputs.release(ev.key) and not status.paused:
+                meter.event(when)
+        elif ev.type == pg.JOYAXISMOTION and replay is None and ev.axis in (0, 1):
+            joy = next((j for j in window.joysticks if j.get_instance_id() == ev.instance_id), None)
+            if joy is not None and joy.get_numaxes() >= 2 and inputs.stick(joy.get_axis(0), joy.get_axis(1)):
+                meter.event(when)
+        elif ev.type == pg.JOYHATMOTION and replay is None:
+            if inputs.hat(*ev.value):
+                meter.event(when)
+        elif ev.type == pg.JOYDEVICEADDED:
+            window.add_joystick(ev.device_index)
+
+    window.draw(row, status)
+    deadline = clock() + period
+    while not session.done and not quit_ and not stop():
+        while True:  # wait for the deadline, polling input
+            now = clock()
+            for ev in pg.event.get():
+                handle(ev, now)
+            if quit_ or stop():
+                break
+            if status.paused:
+                meter.drop_pending()
+                if now - last_draw >= 0.1:
+                    window.draw(row, status)
+                    last_draw = now
+                time.sleep(0.01)
+                deadline = clock() + period
+                continue
+            remaining = deadline - clock()
+            if remaining <= 0:
+                break
+            time.sleep(min(remaining, POLL_S))
+        if quit_ or stop():
+            break
+        start = clock()
+        if replay is not None:
+            r = replay[session.ticks]
+            if r.restart:
+                session.restart()
+            behavior = None if r.behavior < 0 else r.behavior
+        else:
+            behavior = inputs.current()
+        before = len(meter.samples)
+        meter.tick(start)
+        row = session.tick(behavior)
+        if replay is not None and session.inputs[-1].time != r.time:
+            raise ValueError(f"--replay {replay_source}: row {session.ticks} is at time {r.time!r} but the session's "
+                             f"tick is at {session.inputs[-1].time!r}: it was recorded with another scenario or --rate")
+        if len(meter.samples) > before:
+            status.last_latency_ms = meter.samples[-1] * 1e3
+            status.latency = meter.stats(period)
+        window.note(row)
+        if on_tick is not None:
+            on_tick(session.ticks)
+        if replay is not None and session.ticks >= len(replay):
+            break
+        now = clock()
+        if now - last_draw >= FRAME_S * 0.9 and now < deadline + period:
+            window.draw(row, status)
+            last_draw = clock()
+        deadline += period
+        now = clock()
+        if now > deadline:  # late: skip the missed deadlines, as the loop's overrun="skip"
+            status.overruns += 1
+            deadline += (int((now - deadline) / period) + 1) * period
+    window.draw(row, status)
+    return status, meter
