@@ -65,11 +65,12 @@ def load_scenario(name_or_path: str) -> dict[str, Any]:
 
 def resolve_spec(scenario: str, *, seed: int | None = None, duration_s: float | None = None,
                  rate_hz: float | None = None, rule: str | None = None, theta: float | None = None,
-                 u: float | None = None, criterion: str | None = None) -> dict[str, Any]:
+                 u: float | None = None, criterion: str | None = None, forget: str | None = None) -> dict[str, Any]:
     """The scenario as a dict with these overrides (None: keep the scenario's), checked by building
     it once with no duration, so a bad value is reported before anything runs."""
     spec = load_scenario(scenario)
-    significance = {k: v for k, v in (("theta", theta), ("u", u), ("criterion", criterion)) if v is not None}
+    significance = {k: v for k, v in (("theta", theta), ("u", u), ("criterion", criterion), ("forget", forget))
+                    if v is not None}
     rule_dict = runs.rule_spec(rule) if rule is not None else None
     if significance:
         given = ", ".join(f"--{k}" for k in significance)
@@ -327,7 +328,7 @@ def add_scenario_options(p: argparse.ArgumentParser, out: str) -> None:
 def spec_from_args(args: argparse.Namespace) -> dict[str, Any]:
     """The scenario of add_scenario_options' arguments, checked (resolve_spec)."""
     return resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
-                        theta=args.theta, u=args.u, criterion=args.criterion)
+                        theta=args.theta, u=args.u, criterion=args.criterion, forget=getattr(args, "forget", None))
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -21,7 +21,7 @@ from .. import _core as core
 from .common import output_folder, positive_float
 from .run_command import add_scenario_options, finite_or_none, spec_from_args
 
-RULE_OPTIONS = ("rule", "theta", "u", "criterion")
+RULE_OPTIONS = ("rule", "theta", "u", "criterion", "forget")
 
 
 def _threshold(text: str) -> float:
@@ -151,6 +151,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="keys: arrows or WASD = forward, left, right (1-9: behavior 1-9); Space pause; R restart the "
                "episode; Q, Esc or closing the window: end (files written, as on Ctrl-C)")
     add_scenario_options(p, out="results/teach")
+    p.add_argument("--forget", choices=("switch", "none"), default=None,
+                   help="significance rule's store: 'switch' forgets another behavior's oldest datum when one is kept "
+                        "(bounded), 'none' keeps every kept datum, which holds a mixed policy such as avoid "
+                        "(default: the scenario's)")
     p.add_argument("--replay", type=Path, default=None, metavar="INPUTS_CSV",
                    help="run a recorded session again from its inputs.csv (same scenario options: the same log.csv)")
     p.add_argument("--headless", action="store_true", help="with --replay: no window, as fast as possible")
