@@ -118,6 +118,30 @@ class Window:
 
     # --- drawing ---------------------------------------------------------------------------
 
+    def _px(self, x: float, y: float) -> tuple[int, int]:
+        """World metres -> window pixels, as World.render maps them (margin 8, y up)."""
+        x0, _, _, y1 = self.session.world.arena.bounds
+        return int(round(8 + (x - x0) * self.scale)), int(round(8 + (y1 - y) * self.scale))
+
+    def _draw_robot(self) -> None:
+        """The eight rays, 2 px wide, red where the sensor reads near (state 0), green far, with a
+        dot where a ray hits; then the robot over them (outlined red while touching something)."""
+        pg, world = self.pg, self.session.world
+        rays, ranges, states = world.rays(), world.ranges(), world.states()
+        max_range = world.config.sensors.max_range
+        for (ox, oy, dx, dy), r, st in zip(rays, ranges, states):
+            color = (220, 50, 50) if st == 0 else (40, 160, 70)
+            end = self._px(ox + r * dx, oy + r * dy)
+            pg.draw.line(self.surface, color, self._px(ox, oy), end, 2)
+            if r < max_range:
+                pg.draw.circle(self.surface, color, end, 3)
+        body = [self._px(x, y) for x, y in world.footprint()]
+        pg.draw.polygon(self.surface, (40, 80, 200), body)
+        pg.draw.polygon(self.surface, (220, 50, 50) if world.in_contact else (20, 40, 120), body, 2)
+        x, y, theta = world.pose()
+        pg.draw.line(self.surface, (240, 240, 255), self._px(x, y),
+                     self._px(x + 0.3 * np.cos(theta), y + 0.3 * np.sin(theta)), 2)
+
     def _text(self, s: str, x: int, y: int, font: Any = None, color=(230, 230, 230)) -> int:
         img = (font or self.font).render(s, True, color)
         self.surface.blit(img, (x, y))
@@ -125,10 +149,11 @@ class Window:
 
     def draw(self, row: dict | None, status: Status) -> None:
         pg, s = self.pg, self.session
-        image = np.ascontiguousarray(s.world.render(scale=self.scale))
+        image = np.ascontiguousarray(s.world.render(scale=self.scale, rays=False))
         h, w, _ = image.shape
         self.surface.fill((28, 30, 36))
         self.surface.blit(pg.image.frombuffer(image.tobytes(), (w, h), "RGB"), (0, 0))
+        self._draw_robot()
         x, y = w + 14, 10
         name = s.spec.get("name", "")
         y = self._text(f"{name}: {runs.rule_label(s.spec['learner']['rule'])}", x, y, self.font, (180, 190, 210))
