@@ -105,6 +105,8 @@ class Window:
         except pygame.error:
             pass
         self.last_datum: dict | None = None  # the last tick that taught something
+        self._texts: dict = {}
+        self.draw_s = 0.005  # running estimate of one frame's drawing time
 
     def add_joystick(self, index: int) -> None:
         try:
@@ -143,11 +145,21 @@ class Window:
                      self._px(x + 0.3 * np.cos(theta), y + 0.3 * np.sin(theta)), 2)
 
     def _text(self, s: str, x: int, y: int, font: Any = None, color=(230, 230, 230)) -> int:
-        img = (font or self.font).render(s, True, color)
+        key = (s, id(font or self.font), color)
+        img = self._texts.get(key)
+        if img is None:  # rendered text is cached: most lines repeat from frame to frame
+            if len(self._texts) > 512:
+                self._texts.clear()
+            img = self._texts[key] = (font or self.font).render(s, True, color)
         self.surface.blit(img, (x, y))
         return y + img.get_height() + 3
 
     def draw(self, row: dict | None, status: Status) -> None:
+        start = time.perf_counter()
+        self._draw(row, status)
+        self.draw_s = 0.8 * self.draw_s + 0.2 * (time.perf_counter() - start)
+
+    def _draw(self, row: dict | None, status: Status) -> None:
         pg, s = self.pg, self.session
         image = np.ascontiguousarray(s.world.render(scale=self.scale, rays=False))
         h, w, _ = image.shape
@@ -329,8 +341,11 @@ def interactive(window: Window, session: Session, inputs: InputState, *,
             on_tick(session.ticks)
         if replay is not None and session.ticks >= len(replay):
             break
+        # draw when a frame is due and fits before the next deadline; at high rates, where it never
+        # fits, at least 10 frames a second (those ticks may start late)
         now = clock()
-        if now - last_draw >= FRAME_S * 0.9 and now < deadline + period:
+        fits = now + 1.5 * window.draw_s < deadline + period
+        if (now - last_draw >= FRAME_S * 0.9 and fits) or now - last_draw >= 0.1:
             window.draw(row, status)
             last_draw = clock()
         deadline += period
