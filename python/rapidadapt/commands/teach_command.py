@@ -144,7 +144,6 @@ def _teach(args: argparse.Namespace) -> int:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "teach", help="teach the robot yourself: drive with the keyboard or a joystick, let go, watch it adapt",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Opens a window on the scenario's world. Hold a key (or push the stick) to demonstrate a "
                     "behavior; let go and the robot drives itself by argmax Bel. Writes DIR/log.csv, summary.json, "
                     "scenario.json, inputs.csv, learner.ckpt and, unless --no-plots, belief.png and trajectory.png.",

@@ -293,6 +293,11 @@ def interactive(window: Window, session: Session, inputs: InputState, *,
         elif ev.type == pg.JOYHATMOTION and replay is None:
             if inputs.hat(*ev.value):
                 meter.event(when)
+        elif ev.type == getattr(pg, "WINDOWFOCUSLOST", -1) and replay is None:
+            before = inputs.current()  # a key held while the focus left would never come up
+            inputs.clear()
+            if before is not None and not status.paused:
+                meter.event(when)
         elif ev.type == pg.JOYDEVICEADDED:
             window.add_joystick(ev.device_index)
 
