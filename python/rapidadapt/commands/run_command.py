@@ -65,11 +65,12 @@ def load_scenario(name_or_path: str) -> dict[str, Any]:
 
 def resolve_spec(scenario: str, *, seed: int | None = None, duration_s: float | None = None,
                  rate_hz: float | None = None, rule: str | None = None, theta: float | None = None,
-                 u: float | None = None, criterion: str | None = None) -> dict[str, Any]:
+                 u: float | None = None, criterion: str | None = None, forget: str | None = None) -> dict[str, Any]:
     """The scenario as a dict with these overrides (None: keep the scenario's), checked by building
     it once with no duration, so a bad value is reported before anything runs."""
     spec = load_scenario(scenario)
-    significance = {k: v for k, v in (("theta", theta), ("u", u), ("criterion", criterion)) if v is not None}
+    significance = {k: v for k, v in (("theta", theta), ("u", u), ("criterion", criterion), ("forget", forget))
+                    if v is not None}
     rule_dict = runs.rule_spec(rule) if rule is not None else None
     if significance:
         given = ", ".join(f"--{k}" for k in significance)
@@ -259,8 +260,7 @@ def plot_trajectory(result: runs.RunResult, path: Path) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    spec = resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
-                        theta=args.theta, u=args.u, criterion=args.criterion)
+    spec = spec_from_args(args)
     out = output_folder(args.out)
     start = time.perf_counter()
     # the progress bar: the loop draws it on a terminal (runs.run_spec passes it on for preference runs)
@@ -307,13 +307,10 @@ def u_value(text: str) -> float:
         raise argparse.ArgumentTypeError(str(e).replace("--u ", "")) from None
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="run one scenario in virtual time: summary, log.csv, plots",
-                       description="Runs one scenario in virtual time and reports its measures (design.md §9). "
-                                   "Writes DIR/log.csv, DIR/summary.json, DIR/scenario.json and, unless "
-                                   "--no-plots, DIR/belief.png and DIR/trajectory.png.")
+def add_scenario_options(p: argparse.ArgumentParser, out: str) -> None:
+    """SCENARIO|FILE, --seed, --out and the options that change the scenario (also `teach`'s)."""
     add_scenario_argument(p)
-    add_common(p, out="results/run", seed=None)
+    add_common(p, out=out, seed=None)
     scenario_seed_help(p)
     p.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds (default: the scenario's)")
@@ -326,6 +323,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--u", type=u_value, default=None, metavar="U",
                    help="integration limit, 0 < U <= 0.5 (default: the scenario's)")
     p.add_argument("--criterion", choices=CRITERIA, default=None, help="significance criterion (default: the scenario's)")
+
+
+def spec_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The scenario of add_scenario_options' arguments, checked (resolve_spec)."""
+    return resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
+                        theta=args.theta, u=args.u, criterion=args.criterion, forget=getattr(args, "forget", None))
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run one scenario in virtual time: summary, log.csv, plots",
+                       description="Runs one scenario in virtual time and reports its measures (design.md §9). "
+                                   "Writes DIR/log.csv, DIR/summary.json, DIR/scenario.json and, unless "
+                                   "--no-plots, DIR/belief.png and DIR/trajectory.png.")
+    add_scenario_options(p, out="results/run")
     p.add_argument("--json", action="store_true", help="print the summary as JSON instead of a table")
     p.add_argument("--no-plots", action="store_true", help="skip belief.png and trajectory.png")
     p.set_defaults(handler=_run)
