@@ -8,9 +8,32 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(RAPIDADAPT_PYTHON "Build the Python module rapidadapt._core" ON)
-option(RAPIDADAPT_TESTS "Build the C++ tests (ctest)" ON)
+# Top level (a checkout, a wheel build): the Python modules when pybind11 is there, and the tests.
+# Inside another project (add_subdirectory, FetchContent): the library and rapidadapt-run only.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(rapidadapt_top_level ON)
+else()
+  set(rapidadapt_top_level OFF)
+endif()
+set(rapidadapt_python_default OFF)
+if(rapidadapt_top_level)
+  find_package(Python 3.9 QUIET COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND OR SKBUILD)
+    set(rapidadapt_python_default ON)
+  else()
+    message(STATUS "pybind11 not found: building the C++ library, rapidadapt-run and the tests only "
+                   "(-DRAPIDADAPT_PYTHON=ON to require the Python modules)")
+  endif()
+endif()
+option(RAPIDADAPT_PYTHON "Build the Python modules rapidadapt._core and rapidadapt._bench" ${rapidadapt_python_default})
+option(RAPIDADAPT_TESTS "Build the C++ tests (ctest)" ${rapidadapt_top_level})
 option(RAPIDADAPT_DEV_INPLACE "Copy the built _core module into python/rapidadapt for PYTHONPATH=python use" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 # System libraries come from Debian: libeigen3-dev, libbox2d-dev, libboost-dev, nlohmann-json3-dev.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -22,22 +45,25 @@ find_package(nlohmann_json 3.9 REQUIRED)
 # Subsystems, each a folder of cpp/include/rapidadapt/ and cpp/src/ (design.md §2): common,
 # learning, network, world, loop. Private helper headers live beside their sources (cpp/src).
 file(GLOB_RECURSE RAPIDADAPT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
-add_library(rapidadapt STATIC ${RAPIDADAPT_SOURCES})
+include(${PROJECT_SOURCE_DIR}/cmake/EmbedArenas.cmake)
+rapidadapt_embed_arenas(${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_arenas.cpp)
+add_library(rapidadapt STATIC ${RAPIDADAPT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_arenas.cpp)
 add_library(rapidadapt::rapidadapt ALIAS rapidadapt)
-target_include_directories(rapidadapt PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include
+target_include_directories(rapidadapt PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                       PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(rapidadapt
   PUBLIC Eigen3::Eigen box2d::box2d
   PRIVATE Boost::headers nlohmann_json::nlohmann_json)
-target_compile_definitions(rapidadapt PRIVATE RAPIDADAPT_VERSION="${PROJECT_VERSION}"
-                                              RAPIDADAPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(rapidadapt PRIVATE RAPIDADAPT_VERSION="${PROJECT_VERSION}")
 set_target_properties(rapidadapt PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(rapidadapt PRIVATE -Wall -Wextra -Wpedantic)
 endif()
 
+find_package(CLI11 2.1 REQUIRED CONFIG)   # Debian libcli11-dev: rapidadapt-run's options
 add_executable(rapidadapt-run ${PROJECT_SOURCE_DIR}/cpp/apps/rapidadapt_run.cpp)
-target_link_libraries(rapidadapt-run PRIVATE rapidadapt)
+target_link_libraries(rapidadapt-run PRIVATE rapidadapt CLI11::CLI11)
 
 if(RAPIDADAPT_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
@@ -59,9 +85,27 @@ if(RAPIDADAPT_PYTHON)
 endif()
 
 if(SKBUILD)
+  # The wheel: the modules, the executable and the arena files (for users to read; the library
+  # has them compiled in).
   install(TARGETS _core _bench LIBRARY DESTINATION rapidadapt)
   install(TARGETS rapidadapt-run RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/arenas/ DESTINATION rapidadapt/arenas FILES_MATCHING PATTERN "*.json")
+else()
+  # The C++ package: `cmake --install build --prefix P`, then find_package(rapidadapt) in another
+  # project gives the target rapidadapt::rapidadapt (see tests/cmake/consumer).
+  install(TARGETS rapidadapt EXPORT rapidadaptTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS rapidadapt-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/cpp/include/rapidadapt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/arenas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rapidadapt/arenas
+          FILES_MATCHING PATTERN "*.json")
+  set(rapidadapt_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/rapidadapt)
+  install(EXPORT rapidadaptTargets NAMESPACE rapidadapt:: DESTINATION ${rapidadapt_cmake_dir})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/rapidadaptConfig.cmake.in
+                                ${CMAKE_CURRENT_BINARY_DIR}/rapidadaptConfig.cmake INSTALL_DESTINATION ${rapidadapt_cmake_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rapidadaptConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rapidadaptConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/rapidadaptConfigVersion.cmake
+          DESTINATION ${rapidadapt_cmake_dir})
 endif()
 
 if(RAPIDADAPT_TESTS)
@@ -79,4 +123,10 @@ if(RAPIDADAPT_TESTS)
     target_compile_definitions(${test_name} PRIVATE RAPIDADAPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_test(NAME ${test_name} COMMAND ${test_name})
   endforeach()
+  # The installed C++ package works for another project: install into a folder of the build tree,
+  # then configure, build and run tests/cmake/consumer against it.
+  add_test(NAME test_cmake_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/tests/cmake/check_package.cmake)
+  set_tests_properties(test_cmake_package PROPERTIES TIMEOUT 300)
 endif()

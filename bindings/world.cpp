@@ -47,17 +47,9 @@ Array poses_array(const std::vector<Pose>& p) {
 py::tuple pose_tuple(const Pose& p) { return py::make_tuple(p.x, p.y, p.theta); }
 
 // The installed package's arenas/ folder (rapidadapt.arenas.directory()), searched first.
-std::vector<std::string> package_arena_dirs() {
-  try {
-    return {py::str(py::module_::import("rapidadapt.arenas").attr("directory")()).cast<std::string>()};
-  } catch (py::error_already_set&) {
-    return {};
-  }
-}
-
 Arena arena_from(const py::object& spec) {
   if (py::isinstance<Arena>(spec)) return spec.cast<Arena>();
-  if (py::isinstance<py::str>(spec)) return find_arena(spec.cast<std::string>(), package_arena_dirs());
+  if (py::isinstance<py::str>(spec)) return find_arena(spec.cast<std::string>());
   if (py::hasattr(spec, "__fspath__")) return load_arena(py::str(spec.attr("__fspath__")()).cast<std::string>());
   throw py::type_error("World: arena must be a built-in name (str), a path to a .json file or an Arena, got " +
                        std::string(py::str(py::type::of(spec).attr("__name__"))));
@@ -85,7 +77,7 @@ void bind_arena(py::module_& m) {
   py::class_<Arena>(m, "Arena", "Walls, obstacles, wanderers, start pose and route regions of one experiment.")
       .def_static("load", &load_arena, "path"_a, "Reads an arena JSON file.")
       .def_static("parse", &parse_arena, "text"_a, "source"_a = "<string>", "Parses arena JSON text.")
-      .def_static("find", [](const std::string& spec) { return find_arena(spec, package_arena_dirs()); }, "name_or_path"_a,
+      .def_static("find", [](const std::string& spec) { return find_arena(spec); }, "name_or_path"_a,
                   "A built-in arena by name, or a .json file by path.")
       .def_readonly("name", &Arena::name)
       .def_readonly("source", &Arena::source)
@@ -110,8 +102,9 @@ void bind_arena(py::module_& m) {
       .def("__repr__", [](const Arena& a) { return "Arena('" + a.name + "')"; });
 
   m.def("arena_names", &builtin_arena_names, "Names of the built-in arenas.");
-  m.def("arena_search_path", [] { return arena_search_path(package_arena_dirs()); },
-        "Directories searched for built-in arenas, first first.");
+  m.def("arena_search_path", [] { return arena_search_path(); },
+        "Folders searched for an arena by name before the compiled-in built-in ones (RAPIDADAPT_ARENA_PATH); "
+        "empty by default.");
 }
 
 void bind_sensors(py::module_& m) {

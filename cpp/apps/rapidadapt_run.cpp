@@ -1,44 +1,30 @@
 // rapidadapt-run: runs a scenario in the fixed-rate control loop, the embedded way: no Python,
 // a CSV log, checkpoints, a summary. SIGINT/SIGTERM finish the tick in progress, flush the log,
 // save the checkpoint and exit 0. Bad options or files: a message on stderr and exit status 2.
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include <CLI/CLI.hpp>
+
+#include "rapidadapt/common/suggest.hpp"
+#include "rapidadapt/common/version.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/loop/run.hpp"
-#include "rapidadapt/common/version.hpp"
 
 namespace {
 
 std::atomic<bool> stop_requested{false};
 extern "C" void request_stop(int) { stop_requested.store(true); }
-
-const char* const kHelp =
-    "usage: rapidadapt-run [SCENARIO | --scenario SCENARIO] [options]\n"
-    "\n"
-    "Runs a rapidadapt scenario (sense -> teach/learn -> infer -> act -> step) at a fixed rate.\n"
-    "SCENARIO is a built-in name (see --list) or a JSON scenario file.\n"
-    "\n"
-    "options:\n"
-    "  --scenario S          the scenario (also the first positional argument)\n"
-    "  --duration SECONDS    simulated seconds to run (default: the scenario's)\n"
-    "  --rate HZ             control rate, 1..1000 (default: the scenario's)\n"
-    "  --pacing P            virtual (as fast as possible) | realtime (steady-clock deadlines)\n"
-    "  --overrun O           realtime overruns: skip (drop missed deadlines) | late (catch up)\n"
-    "  --seed N              seed of the world, sensors and teacher (default: the scenario's)\n"
-    "  --log PATH            write the tick log as CSV (appended on --resume)\n"
-    "  --checkpoint PATH     save a run checkpoint there at the end and on SIGINT/SIGTERM\n"
-    "  --checkpoint-every S  also save one every S simulated seconds\n"
-    "  --resume PATH         continue the run saved in that checkpoint\n"
-    "  --json                print the summary as JSON\n"
-    "  --print-scenario      print the resolved scenario as JSON and exit\n"
-    "  --list                list the built-in scenarios and exit\n"
-    "  --version             print the version and exit\n"
-    "  --help                show this message and exit\n";
 
 struct Options {
   std::string scenario, log, checkpoint, resume;
@@ -47,71 +33,125 @@ struct Options {
   bool json = false, print_scenario = false;
 };
 
-struct UsageError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
-double number(const std::string& option, const std::string& text) {
+// A decimal number (no hex, no inf or nan) within [low, high]; otherwise a message naming the option,
+// the value and what is allowed. (CLI11's own conversions accept 0x10, nan and wrap -2 into a seed.)
+double checked_number(const std::string& option, const std::string& text, double low, double high, const char* unit) {
+  const bool decimal = !text.empty() && text.find_first_not_of("0123456789+-.eE") == std::string::npos;
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0') throw UsageError(option + " expects a number; got '" + text + "'");
-  return v;
-}
-
-std::uint64_t seed_number(const std::string& option, const std::string& text) {
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || text[0] == '-' || *end != '\0') throw UsageError(option + " expects a whole number >= 0; got '" + text + "'");
-  return v;
-}
-
-Options parse(int argc, char** argv, bool& done) {
-  Options o;
-  auto value = [&](int& i) -> std::string {
-    if (i + 1 >= argc) throw UsageError(std::string(argv[i]) + " expects a value");
-    return argv[++i];
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") { std::fputs(kHelp, stdout); done = true; return o; }
-    if (a == "--version") { std::printf("rapidadapt-run %s\n", rapidadapt::version()); done = true; return o; }
-    if (a == "--list") {
-      for (const auto& n : rapidadapt::builtin_scenario_names()) std::printf("%s\n", n.c_str());
-      done = true;
-      return o;
-    }
-    if (a == "--scenario") o.scenario = value(i);
-    else if (a == "--duration") o.overrides.duration_s = number(a, value(i));
-    else if (a == "--rate") o.overrides.rate_hz = number(a, value(i));
-    else if (a == "--pacing") o.overrides.pacing = rapidadapt::parse_pacing(value(i));
-    else if (a == "--overrun") o.overrides.overrun = rapidadapt::parse_overrun(value(i));
-    else if (a == "--seed") o.overrides.seed = seed_number(a, value(i));
-    else if (a == "--log") o.log = value(i);
-    else if (a == "--checkpoint") o.checkpoint = value(i);
-    else if (a == "--checkpoint-every") o.checkpoint_every = number(a, value(i));
-    else if (a == "--resume") o.resume = value(i);
-    else if (a == "--json") o.json = true;
-    else if (a == "--print-scenario") o.print_scenario = true;
-    else if (!a.empty() && a[0] != '-' && o.scenario.empty()) o.scenario = a;
-    else throw UsageError("unknown option '" + a + "'");
+  const double v = decimal ? std::strtod(text.c_str(), &end) : 0.0;
+  if (!decimal || *end != '\0' || !std::isfinite(v)) {
+    throw CLI::ValidationError(option, "expects a decimal number; got '" + text + "'");
   }
-  if (o.scenario.empty()) throw UsageError("no scenario given (a built-in name from --list, or a JSON file)");
-  if (o.overrides.duration_s && !(*o.overrides.duration_s >= 0)) throw UsageError("--duration must be >= 0 seconds");
-  if (o.checkpoint_every < 0) throw UsageError("--checkpoint-every must be >= 0 seconds");
-  if (o.checkpoint_every > 0 && o.checkpoint.empty()) throw UsageError("--checkpoint-every needs --checkpoint PATH");
-  return o;
+  if (!(v >= low && v <= high)) {
+    char range[96];
+    std::snprintf(range, sizeof range, "[%g, %g]%s%s", low, high, *unit ? " " : "", unit);
+    throw CLI::ValidationError(option, text + " is out of range: allowed are " + range);
+  }
+  return v;
+}
+
+std::uint64_t checked_seed(const std::string& text) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+    throw CLI::ValidationError("--seed", "expects a whole number in [0, 2^64 - 1]; got '" + text + "'");
+  }
+  errno = 0;
+  const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+  if (errno == ERANGE) throw CLI::ValidationError("--seed", text + " is out of range: allowed are [0, 2^64 - 1]");
+  return v;
+}
+
+// Options by CLI11: --name VALUE and --name=VALUE alike; every value is checked as it is read.
+std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
+  auto app = std::make_unique<CLI::App>(
+      "Runs a rapidadapt scenario (sense -> teach/learn -> infer -> act -> step) at a fixed rate, the embedded way:\n"
+      "no Python, a CSV log, checkpoints, a summary. SIGINT/SIGTERM finish the tick, flush the log, save the\n"
+      "checkpoint and exit 0. Bad options or files: a message on stderr and exit status 2.",
+      "rapidadapt-run");
+  app->set_version_flag("--version", std::string("rapidadapt-run ") + rapidadapt::version());
+  app->add_option("scenario", o.scenario, "a built-in scenario (see --list) or a JSON scenario file");
+  app->add_option("--scenario", o.scenario, "the scenario (also the first positional argument)");
+  constexpr double kLongest = 1e9;  // simulated seconds (about 32 years)
+  app->add_option_function<std::string>(
+      "--duration", [&o](const std::string& v) { o.overrides.duration_s = checked_number("--duration", v, 0, kLongest, "s"); },
+      "simulated seconds to run, 0..1e9 (default: the scenario's)");
+  app->add_option_function<std::string>(
+      "--rate", [&o](const std::string& v) { o.overrides.rate_hz = checked_number("--rate", v, 1, 1000, "Hz"); },
+      "control rate, 1..1000 Hz (default: the scenario's)");
+  app->add_option_function<std::string>("--pacing", [&o](const std::string& v) { o.overrides.pacing = rapidadapt::parse_pacing(v); },
+                                        "virtual (as fast as possible) | realtime (steady-clock deadlines)")
+      ->check(CLI::IsMember({"virtual", "realtime"}));
+  app->add_option_function<std::string>("--overrun", [&o](const std::string& v) { o.overrides.overrun = rapidadapt::parse_overrun(v); },
+                                        "realtime overruns: skip (drop missed deadlines) | late (catch up)")
+      ->check(CLI::IsMember({"skip", "late"}));
+  app->add_option_function<std::string>("--seed", [&o](const std::string& v) { o.overrides.seed = checked_seed(v); },
+                                        "seed of the world, sensors and teacher, 0..2^64-1 (default: the scenario's)");
+  app->add_option("--log", o.log, "write the tick log as CSV (appended on --resume)");
+  app->add_option("--checkpoint", o.checkpoint, "save a run checkpoint there at the end and on SIGINT/SIGTERM");
+  app->add_option_function<std::string>(
+      "--checkpoint-every",
+      [&o](const std::string& v) { o.checkpoint_every = checked_number("--checkpoint-every", v, 0, kLongest, "s"); },
+      "also save one every S simulated seconds, 0..1e9 (0: only at the end)");
+  app->add_option("--resume", o.resume, "continue the run saved in that checkpoint (its scenario unless SCENARIO is given)");
+  app->add_flag("--json", o.json, "print the summary as JSON");
+  app->add_flag("--print-scenario", o.print_scenario, "print the resolved scenario as JSON and exit");
+  app->add_flag("--list", list, "list the built-in scenarios and exit");
+  return app;
+}
+
+std::vector<std::string> option_names(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::Option* opt : app.get_options()) {
+    for (const std::string& n : opt->get_lnames()) names.push_back("--" + n);
+  }
+  return names;
+}
+
+// CLI11's message, plus a suggestion for a misspelt option.
+std::string usage_message(const CLI::ParseError& e, const CLI::App& app, int argc, char** argv) {
+  std::string message = e.what();
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    for (int i = 1; i < argc; ++i) {
+      std::string word = argv[i];
+      if (word.rfind("--", 0) != 0) continue;
+      word = word.substr(0, word.find('='));
+      const auto names = option_names(app);
+      if (std::find(names.begin(), names.end(), word) == names.end()) message += rapidadapt::did_you_mean(word, names);
+    }
+  }
+  return message;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options options;
+  bool list = false;
+  const std::unique_ptr<CLI::App> app = make_app(options, list);
   rapidadapt::ScenarioSpec spec;
   try {
-    bool done = false;
-    options = parse(argc, argv, done);
-    if (done) return 0;
-    spec = rapidadapt::find_scenario(options.scenario, options.overrides);
+    try {
+      app->parse(argc, argv);
+    } catch (const CLI::Success& e) {
+      return app->exit(e);  // --help, --version
+    } catch (const CLI::ParseError& e) {
+      std::fprintf(stderr, "rapidadapt-run: %s\n(see rapidadapt-run --help)\n", usage_message(e, *app, argc, argv).c_str());
+      return 2;
+    }
+    if (list) {
+      for (const auto& n : rapidadapt::builtin_scenario_names()) std::printf("%s\n", n.c_str());
+      return 0;
+    }
+    if (options.checkpoint_every > 0 && options.checkpoint.empty()) {
+      throw std::invalid_argument("--checkpoint-every needs --checkpoint PATH");
+    }
+    if (options.scenario.empty()) {
+      if (options.resume.empty()) throw std::invalid_argument("no scenario given (a built-in name from --list, or a JSON file)");
+      // --resume alone: the checkpoint's own scenario, with this run's overrides.
+      const rapidadapt::ScenarioSpec saved = rapidadapt::Run::checkpoint_scenario(options.resume);
+      spec = rapidadapt::apply_overrides(saved, options.overrides);
+    } else {
+      spec = rapidadapt::find_scenario(options.scenario, options.overrides);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rapidadapt-run: %s\n(see rapidadapt-run --help)\n", e.what());
     return 2;

@@ -10,7 +10,7 @@ import json
 import os
 import sys
 
-from . import signal_experiment
+from . import __version__, signal_experiment
 from .commands import animate_command, reproduce_command, run_command, sweep_command, teach_command
 
 
@@ -43,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rapidadapt", description="Rapid behavior adaptation: the thesis' experiments in a Box2D world.",
         epilog="Without a command: reproduce all (the main job, about 10 s).")
+    parser.add_argument("--version", action="version", version=f"rapidadapt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     reproduce_command.add_parser(sub)
     run_command.add_parser(sub)
@@ -55,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         argv = ["reproduce", "all", *argv]  # the main job
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -64,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return args.handler(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, ImportError) as error:  # ImportError: an optional extra is missing
         print(f"rapidadapt: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -95,16 +95,23 @@ def test_sigkill_during_checkpoint_writes_leaves_a_loadable_checkpoint(run_exe, 
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--bogus"], "unknown option '--bogus'"),
+    (["--bogus"], "not expected: --bogus"),
+    (["policy_static", "--duraton", "5"], "did you mean '--duration'?"),
     ([], "no scenario given"),
-    (["policy_static", "--rate"], "--rate expects a value"),
-    (["policy_static", "--rate", "fast"], "--rate expects a number; got 'fast'"),
-    (["policy_static", "--rate", "5000"], "[1, 1000]"),
-    (["policy_static", "--rate", "-5"], "[1, 1000]"),  # once silently ignored (a -1 "unset" sentinel)
-    (["policy_static", "--seed", "-2"], "--seed expects a whole number >= 0"),
-    (["policy_static", "--pacing", "warp"], "'virtual', 'realtime'"),
-    (["policy_static", "--duration", "-3"], "--duration must be >= 0"),
+    (["policy_static", "--rate"], "--rate: 1 required"),
+    (["policy_static", "--rate", "fast"], "--rate: expects a decimal number; got 'fast'"),
+    (["policy_static", "--rate", "5000"], "allowed are [1, 1000] Hz"),
+    (["policy_static", "--rate", "-5"], "allowed are [1, 1000] Hz"),  # once silently ignored (a -1 "unset" sentinel)
+    (["policy_static", "--seed", "-2"], "--seed: expects a whole number in [0, 2^64 - 1]"),
+    (["policy_static", "--seed", "18446744073709551616"], "--seed: 18446744073709551616 is out of range"),
+    (["policy_static", "--seed", "1.9"], "--seed: expects a whole number"),
+    (["policy_static", "--pacing", "warp"], "not in {virtual,realtime}"),
+    (["policy_static", "--duration", "-3"], "--duration: -3 is out of range"),
+    (["policy_static", "--duration", "0x10"], "--duration: expects a decimal number; got '0x10'"),
+    (["policy_static", "--checkpoint-every", "nan", "--checkpoint", "x.ckpt"], "expects a decimal number; got 'nan'"),
+    (["policy_static", "--checkpoint-every", "1e300", "--checkpoint", "x.ckpt"], "1e300 is out of range"),
     (["no_such_scenario"], "neither a built-in scenario"),
+    (["polcy_static"], "did you mean 'policy_static'?"),
     (["policy_static", "--checkpoint-every", "1"], "needs --checkpoint"),
 ])
 def test_bad_options_exit_2_with_a_message(run_exe, args, message):
@@ -131,7 +138,19 @@ def test_bad_files_exit_2_with_a_message(run_exe, tmp_path):
     other = tmp_path / "other.ckpt"
     run(run_exe, "policy_dynamic", "--duration", 2, "--checkpoint", other)
     proc = run(run_exe, "policy_static", "--resume", other, check=False)
-    assert proc.returncode == 2 and "another scenario" in proc.stderr
+    assert proc.returncode == 2 and "other settings: " in proc.stderr
+
+
+def test_options_take_name_equals_value_and_a_resume_needs_no_scenario(run_exe, tmp_path):
+    ckpt = tmp_path / "run.ckpt"
+    run(run_exe, "--duration=2", "--seed=4", "policy_static", "--checkpoint", ckpt)
+    resumed = run(run_exe, "--resume", ckpt, "--duration=4", "--json")  # the checkpoint's own scenario
+    summary = json.loads(resumed.stdout)
+    assert summary["ticks"] == 80 and summary["executed"] == 40 and summary["scenario"] == "policy_static"
+    shorter = run(run_exe, "--resume", ckpt, "--duration", "1", check=False)
+    assert shorter.returncode == 2 and "already holds 40 ticks (2 s)" in shorter.stderr
+    other_seed = run(run_exe, "policy_static", "--seed", "9", "--resume", ckpt, "--duration", "4", check=False)
+    assert other_seed.returncode == 2 and "seed is 4 in the checkpoint and 9 in this run" in other_seed.stderr
 
 
 def test_help_documents_every_option(run_exe):

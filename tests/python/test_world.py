@@ -38,8 +38,21 @@ def test_builtin_names_and_files():
     assert sorted(ra.arena_names()) == sorted(ARENAS)
     assert sorted(arenas.names()) == sorted(ARENAS)
     for name in ARENAS:
-        assert arenas.path(name).is_file()
-    assert str(arenas.directory()) in ra.arena_search_path()
+        assert arenas.path(name).is_file()  # shipped for users to read and copy
+        # the world does not read them: the built-in arenas are compiled into the library
+        assert ra.Arena.find(name).source == f"built-in arena '{name}'"
+        assert ra.Arena.find(name).static_segments().tolist() == ra.Arena.load(arenas.path(name)).static_segments().tolist()
+
+
+def test_an_arena_folder_on_the_search_path_overrides_a_built_in(tmp_path, monkeypatch):
+    import json
+    from rapidadapt import arenas
+
+    spec = json.loads(arenas.path("corridor").read_text())
+    (tmp_path / "corridor.json").write_text(json.dumps(spec))
+    monkeypatch.setenv("RAPIDADAPT_ARENA_PATH", str(tmp_path))
+    assert ra.arena_search_path() == [str(tmp_path)]
+    assert ra.Arena.find("corridor").source == str(tmp_path / "corridor.json")
 
 
 @pytest.mark.parametrize("name", ARENAS)

@@ -68,22 +68,81 @@ Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
   for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_}) v->reserve(n);
 }
 
-void Run::resume(const std::string& checkpoint_path) {
+namespace {
+
+json run_document(const std::string& checkpoint_path) {
   const auto [type, payload] = open_document(read_file(checkpoint_path), "'" + checkpoint_path + "'");
   if (type != "Run") throw CheckpointError("'" + checkpoint_path + "' holds a " + type + ", not a run checkpoint");
-  json j;
   try {
-    j = json::parse(payload);
+    return json::parse(payload);
   } catch (const json::exception& e) {
     throw CheckpointError("'" + checkpoint_path + "': " + e.what());
   }
+}
+
+// The first setting (a JSON path such as "teacher.schedule") where two scenario documents differ.
+std::string first_difference(const json& a, const json& b, const std::string& at) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      const std::string path = at.empty() ? key : at + "." + key;
+      if (!b.contains(key)) return path;
+      const std::string d = first_difference(value, b.at(key), path);
+      if (!d.empty()) return d;
+    }
+    for (const auto& [key, value] : b.items()) {
+      if (!a.contains(key)) return at.empty() ? key : at + "." + key;
+    }
+    return "";
+  }
+  return a == b ? "" : (at.empty() ? "(the whole scenario)" : at);
+}
+
+// The value at a dotted path ("teacher.schedule"), null when absent.
+json value_at(const json& doc, const std::string& dotted) {
+  const json* node = &doc;
+  std::size_t begin = 0;
+  while (begin <= dotted.size()) {
+    const std::size_t end = std::min(dotted.find('.', begin), dotted.size());
+    const std::string key = dotted.substr(begin, end - begin);
+    if (!node->is_object() || !node->contains(key)) return nullptr;
+    node = &node->at(key);
+    begin = end + 1;
+  }
+  return *node;
+}
+
+}  // namespace
+
+ScenarioSpec Run::checkpoint_scenario(const std::string& checkpoint_path) {
+  const json j = run_document(checkpoint_path);
+  try {
+    return parse_scenario(j.at("scenario").dump(), "the scenario in '" + checkpoint_path + "'");
+  } catch (const json::exception& e) {
+    throw CheckpointError("'" + checkpoint_path + "': " + e.what());
+  }
+}
+
+void Run::resume(const std::string& checkpoint_path) {
+  const json j = run_document(checkpoint_path);
   // How long and how fast a run goes may change on resume; what it simulates may not.
   ScenarioSpec saved = parse_scenario(j.at("scenario").dump(), "in the checkpoint");
   saved.duration_s = scenario_.spec().duration_s;
   saved.pacing = scenario_.spec().pacing;
   saved.overrun = scenario_.spec().overrun;
   if (saved.to_json() != scenario_.spec().to_json()) {
-    throw CheckpointError("'" + checkpoint_path + "' was written by another scenario or other settings (" + saved.name + ")");
+    const json a = json::parse(saved.to_json()), b = json::parse(scenario_.spec().to_json());
+    const std::string setting = first_difference(a, b, "");
+    throw CheckpointError("'" + checkpoint_path + "' was written with other settings: " + setting + " is " +
+                          value_at(a, setting).dump() + " in the checkpoint and " + value_at(b, setting).dump() +
+                          " in this run; resume with the checkpoint's own scenario (give no SCENARIO) or the same options");
+  }
+  const auto done_ticks = static_cast<std::int64_t>(j.at("ticks").get<std::size_t>());
+  if (scenario_.spec().ticks() < done_ticks) {
+    char held[64];
+    std::snprintf(held, sizeof held, "%lld ticks (%g s)", static_cast<long long>(done_ticks),
+                  static_cast<double>(done_ticks) / scenario_.spec().rate_hz);
+    throw std::invalid_argument("the checkpoint already holds " + std::string(held) +
+                                "; a resumed run must last at least that long (--duration)");
   }
   const std::string origin = "'" + checkpoint_path + "'";
   const int behaviors = std::max(scenario_.world().behavior_count(), scenario_.spec().behaviors);

@@ -1,5 +1,7 @@
 #include "rapidadapt/loop/scenario.hpp"
 
+#include "rapidadapt/common/suggest.hpp"
+
 #include "rapidadapt/learning/policy_learner.hpp"
 #include "rapidadapt/learning/preference_learner.hpp"
 
@@ -183,7 +185,7 @@ ScenarioSpec find_scenario(const std::string& name_or_path) {
     std::string names;
     for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
     throw std::invalid_argument("scenario '" + name_or_path + "' is neither a built-in scenario (" + names +
-                                ") nor a readable file");
+                                ") nor a readable file" + did_you_mean(name_or_path, builtin_scenario_names()));
   }
   std::ostringstream text;
   text << in.rdbuf();
@@ -191,7 +193,10 @@ ScenarioSpec find_scenario(const std::string& name_or_path) {
 }
 
 ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& o) {
-  ScenarioSpec spec = find_scenario(name_or_path);
+  return apply_overrides(find_scenario(name_or_path), o);
+}
+
+ScenarioSpec apply_overrides(ScenarioSpec spec, const ScenarioOverrides& o) {
   if (o.seed) spec.seed = *o.seed;
   if (o.duration_s) spec.duration_s = *o.duration_s;
   if (o.rate_hz) spec.rate_hz = *o.rate_hz;

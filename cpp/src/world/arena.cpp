@@ -1,5 +1,8 @@
 #include "rapidadapt/world/arena.hpp"
 
+#include "rapidadapt/common/suggest.hpp"
+#include "world/embedded_arenas.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -287,8 +290,11 @@ Arena load_arena(const std::string& path) {
 }
 
 const std::vector<std::string>& builtin_arena_names() {
-  static const std::vector<std::string> names{"t_junction", "corridor", "peoplebot_corridor",
-                                              "static_obstacle", "dynamic_obstacles"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& arena : detail::embedded_arenas()) n.push_back(arena.name);
+    return n;
+  }();
   return names;
 }
 
@@ -299,30 +305,23 @@ std::vector<std::string> arena_search_path(const std::vector<std::string>& extra
     for (std::string dir; std::getline(list, dir, ':');)
       if (!dir.empty()) dirs.push_back(dir);
   }
-#ifdef RAPIDADAPT_SOURCE_DIR
-  dirs.push_back(std::string(RAPIDADAPT_SOURCE_DIR) + "/arenas");
-#endif
   return dirs;
 }
 
 Arena find_arena(const std::string& name_or_path, const std::vector<std::string>& extra_dirs) {
   if (looks_like_path(name_or_path)) return load_arena(name_or_path);
-  const auto& names = builtin_arena_names();
-  if (std::find(names.begin(), names.end(), name_or_path) == names.end()) {
-    std::string allowed;
-    for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown arena '" + name_or_path + "': built-in arenas are " + allowed +
-                                "; or give the path of a .json arena file");
-  }
-  const auto dirs = arena_search_path(extra_dirs);
-  for (const auto& dir : dirs) {
+  // A folder on the search path may hold its own version of a built-in arena (or a new name).
+  for (const auto& dir : arena_search_path(extra_dirs)) {
     const std::string path = dir + "/" + name_or_path + ".json";
     if (file_exists(path)) return load_arena(path);
   }
-  std::string searched;
-  for (const auto& d : dirs) searched += (searched.empty() ? "" : ", ") + d;
-  throw ArenaFileError("built-in arena '" + name_or_path + ".json' not found; searched: " + searched +
-                       " (set RAPIDADAPT_ARENA_PATH to the arenas/ folder)");
+  for (const auto& arena : detail::embedded_arenas()) {
+    if (arena.name == name_or_path) return parse_arena(arena.json, "built-in arena '" + arena.name + "'");
+  }
+  std::string allowed;
+  for (const auto& n : builtin_arena_names()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown arena '" + name_or_path + "': built-in arenas are " + allowed +
+                              "; or give the path of a .json arena file" + did_you_mean(name_or_path, builtin_arena_names()));
 }
 
 }  // namespace rapidadapt

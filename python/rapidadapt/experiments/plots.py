@@ -5,11 +5,21 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:  # the 'plots' extra is not installed: everything but drawing still works
+
+    class _NoMatplotlib:
+        def __getattr__(self, name: str) -> Any:
+            raise ImportError("drawing plots needs matplotlib: pip install 'rapidadapt[plots]' "
+                              "(or use --no-plots where the command has it)")
+
+    plt = _NoMatplotlib()  # type: ignore[assignment]
 
 from .. import _core as core  # noqa: E402
 from .runs import BEHAVIOR_NAMES, RunResult, periods  # noqa: E402

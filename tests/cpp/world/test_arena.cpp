@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <cstdlib>
+
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -99,9 +101,11 @@ TEST_CASE("unknown names and missing files") {
   CHECK_THROWS_WITH(find_arena("t_junctoin"), doctest::Contains("built-in arenas are t_junction"));
   CHECK_THROWS_AS(find_arena("/no/such/arena.json"), ArenaFileError);
   CHECK_THROWS_WITH(load_arena("/no/such/arena.json"), doctest::Contains("/no/such/arena.json"));
-  // A directory given first wins over the source tree.
+  // A directory given first wins over the compiled-in arena; without one no file is read.
   const std::string dir = std::string(RAPIDADAPT_SOURCE_DIR) + "/arenas";
   CHECK(find_arena("corridor", {dir}).source == dir + "/corridor.json");
+  CHECK(find_arena("corridor").source == "built-in arena 'corridor'");
+  CHECK(arena_search_path().empty() == (std::getenv("RAPIDADAPT_ARENA_PATH") == nullptr));
   // A file path loads directly.
   CHECK(find_arena(dir + "/corridor.json").name == "corridor");
 }

@@ -46,8 +46,12 @@ class Run {
  public:
   explicit Run(const ScenarioSpec& spec);
 
-  // Continues from a run checkpoint of the same scenario. Throws CheckpointError otherwise.
+  // Continues from a run checkpoint of the same scenario (duration and pacing may differ).
+  // Throws CheckpointError naming the first setting that differs, and std::invalid_argument when
+  // the scenario's duration is shorter than the ticks the checkpoint already holds.
   void resume(const std::string& checkpoint_path);
+  // The scenario a run checkpoint was written by (to resume it without naming it again).
+  static ScenarioSpec checkpoint_scenario(const std::string& checkpoint_path);
   // Runs to the scenario's duration, or until *stop becomes true (the tick in progress finishes).
   void execute(const RunOptions& options, const std::atomic<bool>* stop = nullptr);
   void save_checkpoint(const std::string& path) const;

@@ -67,6 +67,8 @@ struct ScenarioOverrides {
 };
 // find_scenario, then the overrides; throws std::invalid_argument when the result cannot run.
 ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& overrides);
+// The overrides applied to a spec, checked as find_scenario checks them.
+ScenarioSpec apply_overrides(ScenarioSpec spec, const ScenarioOverrides& overrides);
 
 class Scenario {
  public:

@@ -84,15 +84,18 @@ Arena parse_arena(const std::string& json_text, const std::string& source);
 // Reads and parses one file.
 Arena load_arena(const std::string& path);
 
-// Names of the built-in arenas: t_junction, corridor, peoplebot_corridor, static_obstacle,
-// dynamic_obstacles.
+// Names of the built-in arenas (compiled into the library from arenas/*.json, sorted):
+// corridor, dynamic_obstacles, peoplebot_corridor, static_obstacle, t_junction.
 const std::vector<std::string>& builtin_arena_names();
 
-// Directories searched for built-in arenas: the given ones first, then each entry of the
-// environment variable RAPIDADAPT_ARENA_PATH (':'-separated), then the source tree's arenas/.
+// Folders searched for an arena by name before the built-in ones: the given ones first, then
+// each entry of the environment variable RAPIDADAPT_ARENA_PATH (':'-separated). Empty by
+// default: the built-in arenas need no file at run time.
 std::vector<std::string> arena_search_path(const std::vector<std::string>& extra_dirs = {});
 
-// A built-in name ("t_junction") or a path to a .json file (anything with '/' or ending ".json").
+// A path to a .json file (anything with '/' or ending ".json"), or a name: NAME.json in a folder
+// of arena_search_path(extra_dirs), else the built-in arena of that name (its source is
+// "built-in arena 'NAME'"). Unknown names throw std::invalid_argument listing the built-in ones.
 Arena find_arena(const std::string& name_or_path, const std::vector<std::string>& extra_dirs = {});
 
 }  // namespace rapidadapt

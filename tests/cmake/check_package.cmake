@@ -1,0 +1,21 @@
+# ctest test_cmake_package: installs the build into BUILD_DIR/package-test/prefix, then configures,
+# builds and runs the consumer project against it. Fails loudly at the first step that fails.
+set(work ${BUILD_DIR}/package-test)
+file(REMOVE_RECURSE ${work})
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed: ${ARGN}\n${out}\n${err}")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+step(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${work}/prefix)
+step(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/cmake/consumer -B ${work}/build -G ${GENERATOR}
+     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${work}/prefix)
+step(${CMAKE_COMMAND} --build ${work}/build)
+step(${work}/build/consumer)
+if(NOT step_output MATCHES "consumer: [0-9]+ ticks, Bel sums to 1")
+  message(FATAL_ERROR "the consumer printed: ${step_output}")
+endif()
+step(${work}/prefix/bin/rapidadapt-run policy_static --duration 1)
+message(STATUS "${step_output}")
