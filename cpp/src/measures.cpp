@@ -18,6 +18,13 @@ void check_period(long begin, long end, Eigen::Index size) {
 
 }  // namespace
 
+int unique_argmax(const Eigen::Ref<const Eigen::VectorXd>& values) {
+  if (values.size() == 0) throw std::invalid_argument("unique_argmax needs at least one value");
+  Eigen::Index best;
+  const double top = values.maxCoeff(&best);
+  return (values.array() == top).count() > 1 ? -1 : static_cast<int>(best);
+}
+
 long adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& choice, long begin, long end, int label) {
   check_period(begin, end, choice.size());
   long first = end;  // walking back from the end: where the final run of `label` starts

@@ -61,11 +61,19 @@ std::vector<SwitchPoint> switch_points(const ScenarioSpec& spec) {
   return out;
 }
 
+// Strict JSON: a time that never came is null, not Infinity.
+json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+// A count of data as an integer (374, not 374.0); a weighted (Forgetting) total stays a number.
+json count_or_number(double x) {
+  return std::isfinite(x) && x == std::floor(x) && std::fabs(x) < 9e15 ? json(static_cast<std::int64_t>(x)) : finite_or_null(x);
+}
+
 }  // namespace
 
 Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
   const auto n = static_cast<std::size_t>(spec.ticks());
-  for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_}) v->reserve(n);
+  for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_, &kept_label_}) v->reserve(n);
 }
 
 void Run::resume(const std::string& checkpoint_path) {
@@ -92,8 +100,10 @@ void Run::resume(const std::string& checkpoint_path) {
   std::vector<int> intended = decode(j.at("intended").get<std::string>(), behaviors, origin);
   std::vector<int> alternative = decode(j.at("alternative").get<std::string>(), behaviors, origin);
   std::vector<int> prior_choice = decode(j.at("prior_choice").get<std::string>(), behaviors, origin);
+  if (!j.contains("kept_label")) throw CheckpointError(origin + " was written by an older version (no kept_label column)");
+  std::vector<int> kept_label = decode(j.at("kept_label").get<std::string>(), behaviors, origin);
   if (predicted.size() != actions.size() || intended.size() != actions.size() || alternative.size() != actions.size() ||
-      prior_choice.size() != actions.size()) {
+      prior_choice.size() != actions.size() || kept_label.size() != actions.size()) {
     throw CheckpointError(origin + ": the recorded columns differ in length");
   }
   Learner learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
@@ -112,6 +122,7 @@ void Run::resume(const std::string& checkpoint_path) {
   intended_ = std::move(intended);
   alternative_ = std::move(alternative);
   prior_choice_ = std::move(prior_choice);
+  kept_label_ = std::move(kept_label);
   taught_ = j.at("taught").get<std::int64_t>();
   scenario_.replace_learner(std::move(learner));
 }
@@ -124,9 +135,8 @@ void Run::drain(std::FILE* csv) {
     predicted_.push_back(log.predicted[r]);
     intended_.push_back(log.intended[r]);
     alternative_.push_back(log.alternative[r]);
-    Eigen::Index best;
-    log.prior.row(r).maxCoeff(&best);
-    prior_choice_.push_back(static_cast<int>(best));
+    prior_choice_.push_back(unique_argmax(log.prior.row(r).transpose()));
+    kept_label_.push_back(log.prior_kept[r] ? log.demonstrated[r] : -1);
     taught_ += log.teaching[r];
     if (csv) log.append_csv_row(k, csv_buffer_);
   }
@@ -184,6 +194,7 @@ void Run::save_checkpoint(const std::string& path) const {
                         {"intended", encode(intended_)},
                         {"alternative", encode(alternative_)},
                         {"prior_choice", encode(prior_choice_)},
+                        {"kept_label", encode(kept_label_)},
                         {"model", model}};
   write_file_atomically(path, seal_document("Run", payload.dump()));
 }
@@ -227,6 +238,12 @@ RunSummary Run::summary() const {
     w.to = points[s].name;
     w.adaptation_s = ticks < 0 ? std::numeric_limits<double>::infinity() : ticks / rate;
     w.rapidness = rapidness((end - begin) / rate, w.adaptation_s);
+    if (sc.spec().teacher.kind != "policy") {
+      const Eigen::Map<const Eigen::VectorXi> label(kept_label_.data(), static_cast<Eigen::Index>(kept_label_.size()));
+      const Eigen::Array<bool, Eigen::Dynamic, 1> kept = label.array() >= 0;
+      const long settle = settle_ticks(kept, label, begin, end, points[s].label);
+      w.settle_s = settle < 0 ? std::numeric_limits<double>::infinity() : settle / rate;
+    }
     r.switches.push_back(w);
   }
   return r;
@@ -235,13 +252,14 @@ RunSummary Run::summary() const {
 std::string RunSummary::to_json() const {
   json switches_json = json::array();
   for (const SwitchSummary& s : switches) {
-    switches_json.push_back({{"time_s", s.time_s}, {"to", s.to},
-                             {"adaptation_s", std::isinf(s.adaptation_s) ? json(nullptr) : json(s.adaptation_s)},
-                             {"rapidness", s.rapidness}});
+    json w = {{"time_s", s.time_s}, {"to", s.to}, {"adaptation_s", finite_or_null(s.adaptation_s)},
+              {"rapidness", s.rapidness}};
+    if (!std::isnan(s.settle_s)) w["settle_s"] = finite_or_null(s.settle_s);
+    switches_json.push_back(w);
   }
   json j = {{"scenario", scenario},   {"ticks", ticks},           {"simulated_s", simulated_s},
             {"wall_s", wall_s},       {"executed_ticks", executed}, {"ticks_per_s", wall_s > 0 ? executed / wall_s : 0.0},
-            {"taught_ticks", taught}, {"collisions", collisions}, {"stored", stored},
+            {"taught_ticks", taught}, {"collisions", collisions}, {"stored", count_or_number(stored)},
             {"switches", switches_json}};
   if (realtime) {
     j["lateness_us"] = {{"p50", pacing.p50_us}, {"p99", pacing.p99_us}, {"max", pacing.max_us},
@@ -260,6 +278,10 @@ std::string RunSummary::to_text() const {
   for (const SwitchSummary& w : switches) {
     s << "  switch at " << w.time_s << " s to " << w.to << ": adaptation ";
     if (std::isinf(w.adaptation_s)) s << "never"; else s << w.adaptation_s << " s";
+    if (!std::isnan(w.settle_s)) {
+      s << ", settle ";
+      if (std::isinf(w.settle_s)) s << "never"; else s << w.settle_s << " s";
+    }
     s << ", rapidness " << w.rapidness << "\n";
   }
   if (realtime) {

@@ -39,3 +39,19 @@ TEST_CASE("policy adaptation counts only the ticks where the new and the old pol
   CHECK(policy_adaptation_ticks(predicted, intended, intended, 0, 12, 3, 0.95) == -1);  // nothing informative
   CHECK_THROWS_AS(policy_adaptation_ticks(predicted, intended, alternative, 0, 12, 0, 0.95), std::invalid_argument);
 }
+
+TEST_CASE("a tie is not a choice: unique_argmax gives -1, and a tied tick does not count as adapted") {
+  Eigen::VectorXd p(3);
+  p << 0.2, 0.4, 0.4;
+  CHECK(unique_argmax(p) == -1);
+  p << 0.2, 0.5, 0.3;
+  CHECK(unique_argmax(p) == 1);
+  CHECK_THROWS_AS(unique_argmax(Eigen::VectorXd()), std::invalid_argument);
+  // right (2) -> left (1) at tick 2; ticks 4 is an 11:11 tie, left for good from 5
+  Eigen::Matrix<double, 8, 3> prior;
+  prior << 0, 0, 1, 0, 0, 1, 0, .4, .6, 0, .45, .55, 0, .5, .5, 0, .55, .45, 0, .6, .4, 0, .7, .3;
+  Eigen::VectorXi choice(8);
+  for (int i = 0; i < 8; ++i) choice[i] = unique_argmax(prior.row(i).transpose());
+  CHECK(choice[4] == -1);
+  CHECK(adaptation_ticks(choice, 2, 8, 1) == 4);  // from tick 5, not from the tie at 4
+}

@@ -6,8 +6,13 @@
 
 namespace rapidadapt {
 
+// The index of the largest value, or -1 when the largest is shared: a tie is not a choice, so a
+// learner whose counts are tied has not adapted to either behavior (measures use this, not maxCoeff).
+int unique_argmax(const Eigen::Ref<const Eigen::VectorXd>& values);
+
 // Adaptation: the number of ticks from the switch until the choice is `label` and stays so up to
-// the end of the period, i.e. (first i such that choice[i..end) == label) - begin + 1.
+// the end of the period, i.e. (first i such that choice[i..end) == label) - begin + 1. `choice`
+// comes from unique_argmax: -1 on a tick where the largest probability is shared.
 long adaptation_ticks(const Eigen::Ref<const Eigen::VectorXi>& choice, long begin, long end, int label);
 // Ticks until probability[i] >= level for the first time within the period (+1, as above).
 long ticks_to_reach(const Eigen::Ref<const Eigen::VectorXd>& probability, long begin, long end, double level);

@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 // One scenario run as the executable performs it: the loop, its per-tick history, the CSV log
 // drained between ticks, run checkpoints and the summary.
 //
@@ -19,6 +20,8 @@ struct SwitchSummary {
   double time_s = 0.0;
   std::string to;             // the new preference or policy
   double adaptation_s = 0.0;  // +inf: did not adapt before the next switch (or the end)
+  double settle_s = std::numeric_limits<double>::quiet_NaN();  // preferences: until the new behavior's
+                              // data stop being kept (the end of the thesis' region g); +inf: never; NaN: policies
   double rapidness = 0.0;     // time to the next switch / adaptation time
 };
 
@@ -62,6 +65,7 @@ class Run {
 
   Scenario scenario_;
   std::vector<int> actions_, predicted_, intended_, alternative_, prior_choice_;
+  std::vector<int> kept_label_;  // per tick: the demonstrated behavior if the prior store kept it, else -1
   std::int64_t taught_ = 0, executed_ = 0;
   double wall_s_ = 0.0;
   std::string csv_buffer_;

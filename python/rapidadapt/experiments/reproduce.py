@@ -7,22 +7,29 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import statistics
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from .. import _core as core
 from . import plots
-from .runs import (RunResult, largest_store, load_spec, periods, rule_label, run_spec, scaled, with_overrides,
-                   write_log_csv)
+from .runs import (BEHAVIOR_NAMES, Period, RunResult, largest_store, load_spec, measure, periods, preference_counts,
+                   rule_label,
+                   run_spec, scaled, unique_argmax, with_overrides, write_log_csv)
 
 
 @dataclasses.dataclass
 class Context:
     out: Path           # the target's folder
-    seed: int = 1
+    seed: int = 1       # the first seed: its run gives the logs, the plots and the sentences
     short: bool = False  # a quick setting for tests
+    seeds: int = 5      # seed-dependent figures are median [min, max] over seed, seed + 1, ...
+
+    @property
+    def seed_list(self) -> list[int]:
+        return [self.seed + k for k in range(max(1, self.seeds))]
 
 
 @dataclasses.dataclass
@@ -79,6 +86,172 @@ def _shorten(spec: dict[str, Any], ctx: Context, factor: float = 0.2) -> dict[st
     return scaled(spec, factor) if ctx.short else spec
 
 
+# ---------------------------------------------------------------- seeds, stores and replays
+
+WORLD_HAS_NO_EFFECT = (
+    "In the preference experiments the learner sees only the demonstrated label: the prior P(B) has no sensor "
+    "model (thesis ch. 3), so the world has no effect on the learner's numbers; it decides only when a datum "
+    "comes (at the T-junction: when the robot is in the junction).")
+
+
+def spread(values: list[float]) -> dict[str, Any]:
+    """median, min and max over seeds ('never' = inf sorts last; the median of an odd count is a
+    value of the list)."""
+    v = [float(x) for x in values]
+    return {"median": statistics.median_low(v), "min": min(v), "max": max(v), "per_seed": v}
+
+
+def _spread_text(values: list[float], fmt: Callable[[float], str] | None = None) -> str:
+    fmt = fmt or _fmt
+    s = spread(values)
+    return f"{fmt(s['median'])} [{fmt(s['min'])}, {fmt(s['max'])}]"
+
+
+def _secs(x: float) -> str:
+    return "never" if math.isinf(x) else "—" if math.isnan(x) else f"{x:.2f}"
+
+
+def _times(values: list[float]) -> str:
+    """median [min, max] of times in seconds: '0.60 s [0.60, 0.60]'."""
+    s = spread(values)
+    return f"{_fmt(s['median'])} [{_secs(s['min'])}, {_secs(s['max'])}]"
+
+
+def _rapids(values: list[float]) -> str:
+    s = spread(values)
+    return f"{_rapid(s['median'])} [{_rapid(s['min'])}, {_rapid(s['max'])}]"
+
+
+def _over_seeds(ctx: Context, spec: dict[str, Any], first: RunResult) -> list[RunResult]:
+    """The scenario run with every seed of the context (the first, already run, reused)."""
+    return [first] + [run_spec(with_overrides(spec, seed=s)) for s in ctx.seed_list[1:]]
+
+
+def _field(results: list[RunResult], k: int, name: str) -> list[float]:
+    """Switch k's measure `name` in every seed's run (inf if that run had no switch k)."""
+    return [getattr(r.switches[k], name) if k < len(r.switches) else math.inf for r in results]
+
+
+def _seeds_note(ctx: Context) -> str:
+    return f"median [min, max] over the {len(ctx.seed_list)} seeds {ctx.seed_list[0]}–{ctx.seed_list[-1]}"
+
+
+def _same_over_seeds(results: list[RunResult], names: tuple[str, ...] = ("adaptation_s", "settle_s", "p_new_max")) -> bool:
+    return all(len({repr([getattr(s, n) for s in r.switches]) for r in results}) == 1 for n in names)
+
+
+@dataclasses.dataclass
+class Replay:
+    """A preference run's demonstrations through a fresh learner with another rule."""
+    result: RunResult
+    guarded: np.ndarray  # per tick: this tick's datum was kept by the liveness guard alone
+
+
+def replay(result: RunResult, rule: Mapping[str, Any] | None = None, **significance: Any) -> Replay:
+    """The log's demonstrated labels, in order, through a fresh PreferenceLearner with `rule` (or the
+    run's rule with these significance parameters): what the run would have measured with that
+    rule. The preference learner is given nothing else, so this equals a run in the world (tested)."""
+    spec = with_overrides(result.spec, rule=rule, **significance)
+    m = int(spec["learner"]["behaviors"])
+    learner = core.PreferenceLearner(m, core.Scenario.from_json(json.dumps({**spec, "duration_s": 0})).learner.rule)
+    start = learner.prior()
+    d = np.asarray(result.log["demonstrated"], dtype=np.int32)
+    taught = d >= 0
+    trace = learner.observe_batch(np.ascontiguousarray(d[taught]))
+    index = np.cumsum(taught) - 1
+    safe = np.maximum(index, 0)
+    prior = np.where((index >= 0)[:, None], np.asarray(trace["prior"])[safe] if taught.any() else start, start)
+    kept = np.zeros(len(d), dtype=bool)
+    guarded = np.zeros(len(d), dtype=bool)
+    change = np.zeros(len(d))
+    kept[taught] = np.asarray(trace["kept"], dtype=bool)
+    guarded[taught] = np.asarray(trace["guarded"], dtype=bool) & kept[taught]
+    change[taught] = np.asarray(trace["change"], dtype=float)
+    log = dict(result.log, prior=prior, prior_kept=kept, prior_change=change)
+    stored, counts = preference_counts(spec, log)
+    return Replay(RunResult(spec, log, stored, counts, measure(spec, log, stored), learner), guarded)
+
+
+def _store(r: RunResult, tick: int) -> str:
+    """The kept data per behavior after `tick`, as 'forward:left:right' counts ('10:12:0')."""
+    if tick < 0:
+        return ":".join("0" for _ in range(r.counts.shape[1]))
+    return ":".join(str(int(round(c))) for c in r.counts[min(tick, len(r.counts) - 1)])
+
+
+def _names(r: RunResult) -> str:
+    return ":".join(BEHAVIOR_NAMES[j] for j in range(r.counts.shape[1]))
+
+
+def _period(r: RunResult, k: int) -> Period:
+    return periods(r.spec, len(r.log["time"]))[k + 1]
+
+
+def _ticks(seconds: float, rate: float) -> int:
+    return -1 if not math.isfinite(seconds) else int(round(seconds * rate))
+
+
+def _switch_story(r: RunResult, k: int) -> dict[str, Any]:
+    """The facts behind switch k of a preference run, from its log: what the store held before the
+    switch, at argmax and at settle, how many new data each took, whether a tie came first."""
+    rate = float(r.spec["rate_hz"])
+    s, p = r.switches[k], _period(r, k)
+    new = int(p.label)
+    a, st = _ticks(s.adaptation_s, rate), _ticks(s.settle_s, rate)
+    d = np.asarray(r.log["demonstrated"])
+    choice = unique_argmax(np.asarray(r.log["prior"], dtype=float))
+    teaching_before = lambda t: int(np.count_nonzero(d[p.begin:p.begin + t] == new)) if t >= 0 else -1  # noqa: E731
+    tie = a > 1 and choice[p.begin + a - 2] == -1
+    old = int(np.argmax(r.counts[p.begin - 1])) if p.begin > 0 else 0
+    return {"to": s.to, "rate": rate, "before": _store(r, p.begin - 1), "old": BEHAVIOR_NAMES[old],
+            "old_kept": int(round(r.counts[p.begin - 1, old])) if p.begin > 0 else 0,
+            "argmax_ticks": a, "argmax_data": teaching_before(a), "at_argmax": _store(r, p.begin + a - 1) if a > 0 else "—",
+            "tie_before": bool(tie), "at_tie": _store(r, p.begin + a - 2) if tie else "",
+            "settle_ticks": st, "settle_data": teaching_before(st), "at_settle": _store(r, p.begin + st - 1) if st > 0 else "—",
+            "end": _store(r, p.end - 1), "new_kept_max": int(round(r.counts[p.begin:p.end, new].max())),
+            "names": _names(r), "interval_s": (p.end - p.begin) / rate}
+
+
+def _argmax_note(f: dict[str, Any]) -> str:
+    if f["argmax_ticks"] < 0:
+        return f"'{f['to']}' never became the unique argmax: the store ends at {f['end']} ({f['names']})."
+    tie = (f" The tick before, the store held {f['at_tie']}: a tie, which is not adaptation." if f["tie_before"] else "")
+    return (f"'{f['to']}' is the unique argmax once the store holds {f['at_argmax']} ({f['names']}), after "
+            f"{f['argmax_data']} '{f['to']}' data at {f['rate']:g} Hz; before the switch it held {f['before']}.{tie}")
+
+
+def _settle_note(f: dict[str, Any], theta: float) -> str:
+    if f["settle_ticks"] < 0:
+        return f"No '{f['to']}' datum was kept in the period."
+    return (f"'{f['to']}' data are kept until the store holds {f['at_settle']} ({f['settle_data']} data, "
+            f"{f['settle_ticks'] / f['rate']:.2f} s at {f['rate']:g} Hz); from then on every '{f['to']}' changes the "
+            f"confidence by less than θ = {theta:g} (region e).")
+
+
+def _literal_note(lit: RunResult, k: int) -> str:
+    """What the thesis' rule to the letter did with the same demonstrations."""
+    f = _switch_story(lit, k)
+    s = lit.switches[k]
+    if math.isfinite(s.adaptation_s):
+        return (f"the same: '{f['to']}' is the unique argmax after {f['argmax_data']} data (store {f['at_argmax']}), "
+                f"kept until {f['at_settle']}")
+    kept = "no" if f["settle_ticks"] < 0 else f"{f['new_kept_max']}"
+    return (f"it never adapts: {kept} '{f['to']}' data kept, the store stays at {f['end']} ({f['names']}), "
+            f"P('{f['to']}') ≤ {s.p_new_max:.2f}")
+
+
+def _reach_note(r: RunResult, k: int) -> str:
+    s, f = r.switches[k], _switch_story(r, k)
+    m = r.counts.shape[1]
+    n = f["new_kept_max"]
+    if r.spec["learner"]["rule"].get("estimator", "mean") == "mean":
+        cap = (1 + n) / (m + n)
+        return (f"The `mean` estimator gives P = (1 + n)/({m} + Σn) ≤ (1 + {n})/({m} + {n}) = {cap:.2f} with the "
+                f"{n} '{f['to']}' data the store keeps at most: highest P('{f['to']}') {s.p_new_max:.2f}"
+                f"{', below 0.95' if s.p_new_max < 0.95 else ''}. The thesis' n_j/Σn (`estimator: ml`) reaches 1.")
+    return f"Highest P('{f['to']}') {s.p_new_max:.2f}."
+
+
 # ---------------------------------------------------------------- preference experiments (3.6)
 
 def preference_junction(ctx: Context) -> Section:
@@ -88,23 +261,38 @@ def preference_junction(ctx: Context) -> Section:
     files.append(plots.preference_counts(r, ctx.out / "fig3_16_kept_data.png",
                                          "Kept data per behavior at the T-junction (Fig. 3.16)", by_teaching_time=True))
     files.append(plots.belief(r, ctx.out / "belief.png", "Bel(B) at the T-junction"))
-    s = r.switches[0]
-    trials = len(np.flatnonzero(np.diff(np.asarray(r.log["pose"])[:, 1]) < -1.0))  # the robot put back at the start
-    figures = {"switches": _switch_figures(r), "trials": trials, "kept_at_end": float(r.kept[-1])}
+    allr = _over_seeds(ctx, spec, r)
+    s, f = r.switches[0], _switch_story(r, 0)
+    theta = float(spec["learner"]["rule"].get("theta", 1e-6))
+    trials = [len(np.flatnonzero(np.diff(np.asarray(x.log["pose"])[:, 1]) < -1.0)) for x in allr]  # put back at the start
+    teach, settle_teach = _field(allr, 0, "teaching_s"), _field(allr, 0, "settle_teaching_s")
+    wall, settle_wall = _field(allr, 0, "adaptation_s"), _field(allr, 0, "settle_s")
+    figures = {"seeds": ctx.seed_list, "switches": _switch_figures(r), "trials": trials[0],
+               "kept_at_end": int(round(r.kept[-1])),
+               "over_seeds": {"argmax_teaching_s": spread(teach), "settle_teaching_s": spread(settle_teach),
+                              "argmax_s": spread(wall), "settle_s": spread(settle_wall), "trials": spread(trials)}}
+    same = len(set(teach)) == 1 and len(set(settle_teach)) == 1
     rows = [
-        Row("adaptation, counted in junction behavior time", _fmt(s.teaching_s), "6.5 s",
-            "Ours needs 12 junction data after 22 kept 'right' (0.6 s at 20 Hz); the thesis does not give its rate or θ "
-            "for this run."),
-        Row("adaptation from the switch, wall clock", _fmt(s.adaptation_s), "—",
-            "Includes driving to the next junction: the user can only show a turn there."),
-        Row("kept data at the end", f"{r.kept[-1]:.0f}", "bounded (Fig. 3.16)", ""),
+        Row("settle (end of region g), in junction behavior time", _times(settle_teach), "6.5 s",
+            _settle_note(f, theta) + " This is the one to compare: the thesis' shaded region of Fig. 3.16 is where the "
+            "new behavior's data are kept. It does not give its rate or θ for this run."),
+        Row("argmax (unique), in junction behavior time", _times(teach), "—", _argmax_note(f)),
+        Row("argmax and settle from the switch, wall clock", f"{_times(wall)}; {_times(settle_wall)}", "—",
+            f"Includes driving to the next junction: of the first {s.adaptation_s:.2f} s (seed {ctx.seed}) the user "
+            f"demonstrated for {s.teaching_s:.2f} s; a turn can be shown only at the junction."),
+        Row("kept data at the end", f"{int(round(r.kept[-1]))}", "bounded (Fig. 3.16)",
+            f"The store ends at {f['end']} ({f['names']}): each kept '{f['to']}' evicted the oldest datum of "
+            f"another behavior (forget = switch)."),
     ]
     text = ("The teacher drives the tail of the T, turns right at the junction and is put back at the start; "
             f"after {s.time_s:.0f} s it turns left. Only the ticks in the junction region are data "
-            "(`teaches: junctions`): the way there is not a preference.")
+            f"(`teaches: junctions`): the way there is not a preference. Figures: {_seeds_note(ctx)} "
+            f"(trials: {_spread_text(trials, lambda x: f'{x:.0f}')}). {WORLD_HAS_NO_EFFECT} Over these seeds "
+            f"the junction behavior times are {'the same' if same else 'not all the same'}; the wall-clock times "
+            "differ only by the drive.")
     return Section("preference-junction", "Preference at a T-junction (3.6.1, Fig. 3.16)", rows, figures, files, text,
-                   f"preference-junction: adaptation {_fmt(s.teaching_s)} of junction behavior "
-                   f"({_fmt(s.adaptation_s)} from the switch)")
+                   f"preference-junction: settle {_times(settle_teach)}, argmax {_times(teach)} of junction behavior "
+                   f"(thesis: 6.5 s); over {len(allr)} seeds")
 
 
 def _corridor_like(ctx: Context, builtin: str, name: str, stem: str) -> tuple[RunResult, list[Path]]:
@@ -112,40 +300,74 @@ def _corridor_like(ctx: Context, builtin: str, name: str, stem: str) -> tuple[Ru
     r = run_spec(spec)
     files = _write_run(r, ctx, stem)
     files.append(plots.preference_counts(r, ctx.out / f"{stem}_kept_data.png", f"Kept data per behavior, {name}"))
-    files.append(plots.confidence_change(r, ctx.out / f"{stem}_confidence_change.png", f"Change of confidence E, {name}"))
+    files.append(plots.confidence_change(r, ctx.out / f"{stem}_confidence_change.png", f"Change of confidence, {name}"))
     files.append(plots.belief(r, ctx.out / f"{stem}_belief.png", f"Bel(B) with significance evaluation, {name}"))
     return r, files
 
 
+def _corridor_rows(ctx: Context, r: RunResult, allr: list[RunResult], thesis_time: str, thesis_rapid: str,
+                   kept_fig: str = "Fig. 3.17") -> tuple[list[Row], dict[str, Any]]:
+    theta = float(r.spec["learner"]["rule"].get("theta", 1e-6))
+    lit = replay(r, criterion="observed", liveness=False).result
+    rows, over = [], {}
+    for k, s in enumerate(r.switches):
+        f = _switch_story(r, k)
+        a, st = _field(allr, k, "adaptation_s"), _field(allr, k, "settle_s")
+        ra, rs = _field(allr, k, "rapidness"), _field(allr, k, "settle_rapidness")
+        over[f"switch_{k + 1}"] = {"to": s.to, "argmax_s": spread(a), "settle_s": spread(st), "rapidness_argmax": spread(ra),
+                                   "rapidness_settle": spread(rs), "reach_95_s": spread(_field(allr, k, "reach_95_s")),
+                                   "p_new_max": spread(_field(allr, k, "p_new_max"))}
+        rows += [
+            Row(f"settle after → {s.to} (end of region g)", _times(st), thesis_time, _settle_note(f, theta) +
+                " Compared with the thesis: its adaptation time is the length of region g, where the new data are kept."),
+            Row(f"argmax after → {s.to} (unique)", _times(a), "—", _argmax_note(f)),
+            Row(f"rapidness after → {s.to}, by settle; by argmax", f"{_rapids(rs)}; {_rapids(ra)}", thesis_rapid,
+                f"{f['interval_s']:.0f} s between changes / {s.settle_s:.2f} s = {s.settle_rapidness:.1f} by settle, "
+                f"/ {s.adaptation_s:.2f} s = {s.rapidness:.1f} by argmax (seed {ctx.seed})."),
+            Row(f"the thesis' rule to the letter (observed E_j, no guard), → {s.to}: argmax; settle",
+                f"{_fmt(lit.switches[k].adaptation_s)}; {_fmt(lit.switches[k].settle_s)}", "—",
+                "The same demonstrations replayed through it: " + _literal_note(lit, k) + "."),
+        ]
+    kept_max = [int(np.nanmax(x.kept)) for x in allr]
+    rows.append(Row("kept data (bounded)", f"{_spread_text(kept_max, lambda x: f'{x:.0f}')} at most", f"small, flat ({kept_fig})",
+                    f"Each kept datum of the new behavior evicts the oldest of another (forget = switch); the store "
+                    f"ends at {_store(r, len(r.kept) - 1)} ({_names(r)})."))
+    reach = _field(allr, 0, "reach_95_s")
+    rows.append(Row(f"time to P({r.switches[0].to}) ≥ 0.95", _times(reach), "reached (Fig. 3.19)", _reach_note(r, 0)))
+    over["kept_max"] = spread(kept_max)
+    return rows, over
+
+
+def _corridor_headline(name: str, allr: list[RunResult], thesis: str) -> str:
+    parts = [f"→ {s.to} settle {_times(_field(allr, k, 'settle_s'))}, argmax {_times(_field(allr, k, 'adaptation_s'))}"
+             for k, s in enumerate(allr[0].switches)]
+    rap = ", ".join(_rapids(_field(allr, k, "settle_rapidness")) for k in range(len(allr[0].switches)))
+    return f"{name}: {'; '.join(parts)}; rapidness by settle {rap} (thesis: {thesis}); over {len(allr)} seeds"
+
+
 def preference_corridor(ctx: Context) -> Section:
     r, files = _corridor_like(ctx, "preference_corridor", "virtual corridor", "corridor")
-    adapt = [s.adaptation_s for s in r.switches]
-    rap = [s.rapidness for s in r.switches]
-    interval = r.switches[0].time_s if r.switches else 0.0
-    figures = {"switches": _switch_figures(r), "adaptation_s": adapt, "rapidness": rap, "kept_at_end": float(r.kept[-1])}
-    rows = [
-        Row("adaptation after forward→left", _fmt(adapt[0]), "3.75 s", ""),
-        Row("adaptation after left→right", _fmt(adapt[1]) if len(adapt) > 1 else "—", "3.75 s", ""),
-        Row(f"rapidness ({interval:.0f} s between changes)", ", ".join(_rapid(x) for x in rap), "20",
-            "Ours adapts after 12 contradicting data (0.6 s at 20 Hz): the `decision` criterion and liveness guard "
-            "(DESIGN 4.3) replace the thesis' literal E_j test, which locks out a third behavior. The thesis' 3.75 s "
-            "is its Table 3.1 entry for θ = 1e-6, Δ = 0.5; see table-3.1 for ours over that grid."),
-        Row("kept data (bounded)", f"{r.kept.max():.0f} at most", "small, flat (Fig. 3.17)", ""),
-        Row("time to P(new) ≥ 0.95", _fmt(r.switches[0].reach_95_s), "reached (Fig. 3.19)",
-            "The default `mean` estimator caps P at (1+22)/(3+22) = 0.92; the thesis' n_j/Σn (`estimator: ml`) "
-            "reaches 1."),
-    ]
+    allr = _over_seeds(ctx, r.spec, r)
+    rows, over = _corridor_rows(ctx, r, allr, "3.75 s", "20")
+    figures = {"seeds": ctx.seed_list, "switches": _switch_figures(r), "adaptation_s": [s.adaptation_s for s in r.switches],
+               "settle_s": [s.settle_s for s in r.switches], "rapidness": [s.rapidness for s in r.switches],
+               "settle_rapidness": [s.settle_rapidness for s in r.switches], "kept_at_end": int(round(r.kept[-1])),
+               "over_seeds": over}
     text = ("The robot drives the corridor's forced turns, trial after trial; the user states the preference "
             "(forward, then left, then right, 75 s each) on every tick (`teaches: stated`), as in the thesis' second "
             "virtual experiment. Fig. 3.17 → corridor_kept_data.png, Fig. 3.18 → corridor_confidence_change.png, "
-            "Fig. 3.19 → corridor_belief.png.")
+            f"Fig. 3.19 → corridor_belief.png. 'argmax': until the new behavior is the unique argmax of P(B) for good; "
+            f"'settle': until its data stop being kept. Figures: {_seeds_note(ctx)} (the tables' sentences: seed "
+            f"{ctx.seed}). {WORLD_HAS_NO_EFFECT} Over these seeds every figure is "
+            f"{'the same' if _same_over_seeds(allr) else 'not the same'}.")
     return Section("preference-corridor", "Preference while driving the corridor (3.6.1, Figs. 3.17–3.19)", rows, figures,
-                   files, text, f"preference-corridor: adaptation {', '.join(_fmt(a) for a in adapt)}, rapidness "
-                   f"{', '.join(_rapid(x) for x in rap)} (thesis: 3.75 s, 20)")
+                   files, text, _corridor_headline("preference-corridor", allr, "3.75 s, 20"))
 
 
 def preference_peoplebot(ctx: Context) -> Section:
     r, files = _corridor_like(ctx, "preference_peoplebot", "PeopleBot corridor, 5 Hz", "peoplebot")
+    allr = _over_seeds(ctx, r.spec, r)
+    rows, over = _corridor_rows(ctx, r, allr, "≈ 4.7 s (75 s / 16)", "16", "Fig. 3.20")
     # The user changes again before the previous behavior became stable (Fig. 3.22).
     settle = r.switches[0].settle_s if r.switches else 1.0
     early = max(0.4, round(settle / 2, 1))
@@ -158,23 +380,25 @@ def preference_peoplebot(ctx: Context) -> Section:
     files.append(plots.belief(unstable, ctx.out / "fig3_22_unstable_switch.png",
                               f"User changes again {early:g} s after the first change (Fig. 3.22)",
                               xlim=(t1 - 5, t1 + early + 15)))
-    adapt = [s.adaptation_s for s in r.switches]
-    rap = [s.rapidness for s in r.switches]
-    second = unstable.switches[-1]
-    figures = {"switches": _switch_figures(r), "unstable_switches": _switch_figures(unstable), "early_s": early}
-    rows = [
-        Row("adaptation after each change", ", ".join(_fmt(a) for a in adapt), "≈ 4.7 s (75 s / 16)",
-            "At 5 Hz the same 12 data take 2.4 s."),
-        Row("rapidness", ", ".join(_rapid(x) for x in rap), "16", "See preference-corridor for why ours is faster."),
-        Row(f"change again {early:g} s later (before stable): adaptation to the third", _fmt(second.adaptation_s),
-            "adapts (Fig. 3.22)", "The half-learned second behavior's data are evicted like any other's."),
-    ]
+    un_all = _over_seeds(ctx, spec, unstable)
+    last = len(unstable.switches) - 1
+    fu, f1 = _switch_story(unstable, last), _switch_story(unstable, 0)
+    rows.append(Row(f"change again {early:g} s later (before stable): argmax; settle of the third",
+                    f"{_times(_field(un_all, last, 'adaptation_s'))}; {_times(_field(un_all, last, 'settle_s'))}",
+                    "adapts (Fig. 3.22)",
+                    f"When the user changed again the store held {fu['before']} ({fu['names']}): the half-learned "
+                    f"'{f1['to']}' data are evicted like any other's. " + _argmax_note(fu)))
+    over["unstable_third"] = {"argmax_s": spread(_field(un_all, last, "adaptation_s")),
+                              "settle_s": spread(_field(un_all, last, "settle_s"))}
+    figures = {"seeds": ctx.seed_list, "switches": _switch_figures(r), "unstable_switches": _switch_figures(unstable),
+               "early_s": early, "over_seeds": over}
     text = ("The real robot's setting of 3.6.2 in the simulated PeopleBot corridor (8.8, 5, 4 m, 2 m wide): 5 Hz, "
             "90 mm/s, 15 °/s. Fig. 3.20 → peoplebot_kept_data.png, Fig. 3.21 → peoplebot_belief.png, "
-            "Fig. 3.22 → fig3_22_unstable_switch.png.")
+            f"Fig. 3.22 → fig3_22_unstable_switch.png. Figures: {_seeds_note(ctx)} (the sentences: seed {ctx.seed}). "
+            f"{WORLD_HAS_NO_EFFECT} Over these seeds every figure is "
+            f"{'the same' if _same_over_seeds(allr + [])  and _same_over_seeds(un_all) else 'not the same'}.")
     return Section("preference-peoplebot", "PeopleBot setting (3.6.2, Figs. 3.20–3.22)", rows, figures, files, text,
-                   f"preference-peoplebot: adaptation {', '.join(_fmt(a) for a in adapt)}, rapidness "
-                   f"{', '.join(_rapid(x) for x in rap)} (thesis: 16)")
+                   _corridor_headline("preference-peoplebot", allr, "16"))
 
 
 def no_significance(ctx: Context) -> Section:
@@ -182,25 +406,44 @@ def no_significance(ctx: Context) -> Section:
     r = run_spec(spec)
     files = _write_run(r, ctx, "keep_all")
     files.append(plots.belief(r, ctx.out / "fig3_23_keep_all_belief.png", "Bel(B) without significance evaluation (Fig. 3.23)"))
+    allr = _over_seeds(ctx, spec, r)
     rate = float(spec["rate_hz"])
     s = r.switches[0]
-    at40 = int(round(s.time_s * rate + min(40.0, s.time_s) * rate)) - 1
-    p_new = float(np.asarray(r.log["prior"])[at40, 1])
-    figures = {"switches": _switch_figures(r), "p_left_40s_after": p_new}
+    after = min(40.0, s.time_s)
+    at40 = int(round(s.time_s * rate + after * rate)) - 1
+    p_new = [float(np.asarray(x.log["prior"])[at40, 1]) for x in allr]
+    p_old = float(np.asarray(r.log["prior"])[at40, 0])
+    figures = {"seeds": ctx.seed_list, "switches": _switch_figures(r), "p_left_40s_after": p_new[0],
+               "over_seeds": {"p_left_40s_after": spread(p_new),
+                              **{f"switch_{k + 1}": {"argmax_s": spread(_field(allr, k, "adaptation_s")),
+                                                     "settle_s": spread(_field(allr, k, "settle_s"))}
+                                 for k in range(len(r.switches))}}}
+    old_n, new_n = (int(round(c)) for c in r.counts[at40, :2])
+    before = _store(r, int(round(s.time_s * rate)) - 1)
     rows = [
-        Row("adaptation after each change", ", ".join(_fmt(x.adaptation_s) for x in r.switches), "none within 40 s",
-            "KeepAll counts every datum: after 75 s of 'forward' the new behavior needs as many data again."),
-        Row(f"P(left) {min(40.0, s.time_s):.0f} s after the change", f"{p_new:.2f}", "below P(forward)", ""),
-        Row("rapidness", ", ".join(_rapid(x.rapidness) for x in r.switches), "1 (by definition)",
-            "We report 0 for 'did not adapt within the period'; the thesis sets it to 1."),
-    ]
-    return Section("no-significance", "Without significance evaluation (Fig. 3.23)", rows, figures, files,
-                   "The preference-corridor run with the `KeepAll()` rule (Eq. 3.4/3.5).",
-                   f"no-significance: adaptation {', '.join(_fmt(x.adaptation_s) for x in r.switches)} (thesis: none in 40 s)")
+        Row(f"argmax after → {x.to}", _times(_field(allr, k, "adaptation_s")), "none within 40 s",
+            f"KeepAll counts every datum: the store held {_store(r, _period(r, k).begin - 1)} ({_names(r)}) at the "
+            f"change, and ends the period at {_store(r, _period(r, k).end - 1)}.")
+        for k, x in enumerate(r.switches)]
+    rows.append(Row("settle after each change", ", ".join(_times(_field(allr, k, "settle_s")) for k in range(len(r.switches))),
+                    "—", "Every datum is kept, so the new behavior's data are kept to the end of the period: settle is "
+                    "the whole period."))
+    rows.append(Row(f"P(left) {after:.0f} s after the change", _spread_text(p_new, lambda x: f"{x:.2f}"), "below P(forward)",
+                    f"After {after:.0f} s the store holds {new_n} 'left' against {old_n} 'forward' (it held {before} at "
+                    f"the change): P(left) = {p_new[0]:.2f} < P(forward) = {p_old:.2f}."))
+    rows.append(Row("rapidness", ", ".join(_rapid(x.rapidness) for x in r.switches), "1 (by definition)",
+                    "We report 0 for 'did not adapt within the period'; the thesis sets it to 1."))
+    text = (f"The preference-corridor run with the `KeepAll()` rule (Eq. 3.4/3.5). Figures: {_seeds_note(ctx)}. "
+            + WORLD_HAS_NO_EFFECT)
+    return Section("no-significance", "Without significance evaluation (Fig. 3.23)", rows, figures, files, text,
+                   "no-significance: argmax " + ", ".join(_times(_field(allr, k, "adaptation_s")) for k in range(len(r.switches)))
+                   + f" (thesis: none in 40 s); over {len(allr)} seeds")
 
 
 TABLE_3_1 = [(1e-2, 0.5, 0.50), (1e-3, 0.5, 1.50), (1e-4, 0.5, 2.25), (1e-5, 0.5, 3.50), (1e-6, 0.5, 3.75),
              (1e-6, 0.4, 5.25), (1e-6, 0.3, 9.50), (1e-6, 0.2, 20.90), (1e-6, 0.1, 75.00)]
+TABLE_VARIANTS = {"decision": {"criterion": "decision"}, "observed": {"criterion": "observed"},
+                  "literal": {"criterion": "observed", "liveness": False}}
 
 
 def two_behaviors(ctx: Context, period: float) -> dict[str, Any]:
@@ -213,62 +456,223 @@ def two_behaviors(ctx: Context, period: float) -> dict[str, Any]:
     return base
 
 
+def _cell(rep: Replay) -> dict[str, Any]:
+    r = rep.result
+    s, p = r.switches[0], _period(r, 0)
+    new = np.asarray(r.log["demonstrated"])[p.begin:p.end] == int(p.label)
+    kept_new = np.asarray(r.log["prior_kept"], dtype=bool)[p.begin:p.end] & new
+    return {"argmax_s": s.adaptation_s, "settle_s": s.settle_s, "p_new_max": s.p_new_max,
+            "store_end": _store(r, p.end - 1), "kept_new": int(kept_new.sum()),
+            "guarded_new": int((rep.guarded[p.begin:p.end] & new).sum())}
+
+
+def _table_note(g: dict[str, Any]) -> str:
+    d, lit = g["decision"], g["literal"]
+    parts = []
+    if d["p_new_max"] < 0.75:
+        parts.append(f"The store freezes at {d['store_end']} (forward:left): P(left) never exceeds {d['p_new_max']:.2f}. "
+                     f"This cell exists only because of the guard: {d['guarded_new']} of the {d['kept_new']} kept 'left' "
+                     "data were kept by the guard alone, and the thesis' rule to the letter never adapts.")
+    elif (lit["argmax_s"], lit["settle_s"]) == (d["argmax_s"], d["settle_s"]):
+        parts.append(f"The rule without the guard gives the same times (the guard kept {d['guarded_new']} data alone "
+                     f"here, none needed): ours is faster than the thesis by keeping fewer data ({d['kept_new']} 'left', "
+                     f"store {d['store_end']}) than its time implies at 20 Hz ({g['thesis_s'] * 20:.0f}).")
+    elif not math.isfinite(lit["argmax_s"]):
+        parts.append(f"The rule without the guard never adapts (its store stays at {lit['store_end']}); with it, "
+                     f"{d['guarded_new']} of the {d['kept_new']} kept 'left' data were kept by the guard alone.")
+    else:
+        parts.append(f"Without the guard: argmax {_fmt(lit['argmax_s'])}, settle {_fmt(lit['settle_s'])}; the guard kept "
+                     f"{d['guarded_new']} of the {d['kept_new']} kept 'left' data alone.")
+    return " ".join(parts)
+
+
 def table_3_1(ctx: Context) -> Section:
     base = two_behaviors(ctx, 12.0 if ctx.short else 60.0)
-    variants = {"decision": {"criterion": "decision"}, "observed": {"criterion": "observed"},
-                "literal": {"criterion": "observed", "liveness": False}}
+    # One run in the world per seed; every cell is that run's demonstrations replayed with the cell's
+    # rule (the preference learner sees nothing else: tests check a cell against a run in the world).
+    worlds = [run_spec(with_overrides(base, seed=s)) for s in ctx.seed_list]
     grid = []
     for theta, u, thesis in TABLE_3_1:
-        row = {"theta": theta, "u": u, "thesis_s": thesis}
-        for key, options in variants.items():
-            r = run_spec(with_overrides(base, theta=theta, u=u, **options))
-            row[f"{key}_s"] = r.switches[0].adaptation_s
+        cells = {key: [_cell(replay(w, theta=theta, u=u, **options)) for w in worlds] for key, options in TABLE_VARIANTS.items()}
+        row = {"theta": theta, "u": u, "thesis_s": thesis, **{k: v[0] for k, v in cells.items()}}
+        row["over_seeds"] = {k: {m: spread([c[m] for c in v]) for m in ("argmax_s", "settle_s", "p_new_max")}
+                             for k, v in cells.items()}
         grid.append(row)
     path = ctx.out / "table3_1.csv"
-    keys = list(grid[0])
-    path.write_text(",".join(keys) + "\n" + "".join(",".join(f"{g[k]:g}" for k in keys) + "\n" for g in grid))
-    rows = [Row(f"θ = {g['theta']:g}, Δ = {g['u']:g}",
-                f"{_fmt(g['decision_s'])}; observed {_fmt(g['observed_s'])}; thesis' rule to the letter {_fmt(g['literal_s'])}",
-                f"{g['thesis_s']:.2f} s") for g in grid]
-    text = ("Adaptation time at 20 Hz for the θ/Δ grid of Table 3.1, in section 3.7's setting (two behaviors, "
-            "one minute of the first, then the second): ours with the default `decision` criterion, with `observed` "
-            "(both with the liveness guard, which makes them agree), and with the thesis' rule to the letter "
-            "(`observed`, no guard). With three behaviors, or Δ < 0.5, the literal rule never adapts (the lockout of "
-            "DESIGN 4.3), so the table uses two behaviors; the thesis' own figures for Δ < 0.5 cannot come from the "
-            "rule as printed. Each follows the thesis' trend (smaller θ or Δ: slower); the guard makes ours faster, "
-            "because a contradicting datum is always kept.")
-    return Section("table-3.1", "Adaptation time over θ and Δ (Table 3.1)", rows, {"grid": grid}, [path], text,
-                   "table-3.1: " + ", ".join(f"{g['decision_s']:.2f}" if math.isfinite(g["decision_s"]) else "never"
-                                             for g in grid) + " s")
+    cols = ["argmax_s", "settle_s", "p_new_max"]
+    header = ["theta", "u", "thesis_s"] + [f"{k}_{c}" for k in TABLE_VARIANTS for c in cols] + ["decision_store_end"]
+    lines = []
+    for g in grid:
+        vals = [f"{g['theta']:g}", f"{g['u']:g}", f"{g['thesis_s']:g}"]
+        vals += [_csv(g["over_seeds"][k][c]["median"]) for k in TABLE_VARIANTS for c in cols]
+        lines.append(",".join(vals + [g["decision"]["store_end"]]))
+    path.write_text(",".join(header) + "\n" + "\n".join(lines) + "\n")
+    rows = []
+    for g in grid:
+        o = g["over_seeds"]
+        ours = "; ".join(f"{k}: settle {_times(o[k]['settle_s']['per_seed'])}, argmax {_times(o[k]['argmax_s']['per_seed'])}, "
+                         f"P(left) reached {o[k]['p_new_max']['median']:.2f}" for k in TABLE_VARIANTS)
+        rows.append(Row(f"θ = {g['theta']:g}, Δ = {g['u']:g}", ours, f"{g['thesis_s']:.2f} s", _table_note(g)))
+    png = plots.table_3_1(grid, ctx.out / "table3_1.png")
+    frozen = [g for g in grid if g["decision"]["p_new_max"] < 0.75]
+    text = ("Adaptation time at 20 Hz for the θ/Δ grid of Table 3.1, in section 3.7's setting (two behaviors, one "
+            "minute of the first, then the second): ours with the default `decision` criterion, with `observed` (both "
+            "with the liveness guard), and with the thesis' rule to the letter (`literal`: `observed`, no guard). "
+            "'settle' (the new behavior's data stop being kept: the end of region g) is the one to compare with the "
+            "thesis' adaptation time; 'argmax' is when the new behavior becomes the unique argmax. Each cell: "
+            f"{_seeds_note(ctx)}. {WORLD_HAS_NO_EFFECT} "
+            + (f"At Δ = {', '.join(format(g['u'], 'g') for g in frozen)} the store freezes and P(left) stays near 0.5: those "
+               "cells exist only because of the guard. " if frozen else "")
+            + "Each follows the thesis' trend (smaller θ or Δ: slower), and ours is faster because it keeps fewer data "
+            "than the thesis' times imply at 20 Hz.")
+    return Section("table-3.1", "Adaptation time over θ and Δ (Table 3.1)", rows, {"seeds": ctx.seed_list, "grid": grid},
+                   [path, png], text,
+                   "table-3.1: settle " + ", ".join(_secs(g["over_seeds"]["decision"]["settle_s"]["median"]) for g in grid)
+                   + " s (thesis: 0.50 … 75 s); median over " + f"{len(worlds)} seeds")
+
+
+def _csv(x: float) -> str:
+    """A number for CSV: empty for never (inf) or not applicable (nan)."""
+    return "" if x is None or not math.isfinite(x) else f"{x:g}"
 
 
 def frequency(ctx: Context) -> Section:
     rates = [1, 2, 5, 10, 20, 50] if ctx.short else [1, 2, 5, 10, 20, 50, 100, 200]
     period = 12.0 if ctx.short else 60.0
     base = two_behaviors(ctx, period)
-    with_sig, without = [], []
+    per_rate = []
     for rate in rates:
-        a = run_spec(with_overrides(base, rate_hz=rate)).switches[0].adaptation_s
-        b = run_spec(with_overrides(base, rate_hz=rate, rule="keep_all")).switches[0].adaptation_s
-        with_sig.append(period / a if math.isfinite(a) else 0.0)
-        without.append(period / b if math.isfinite(b) else 0.0)
+        worlds = [run_spec(with_overrides(base, rate_hz=rate, seed=s)) for s in ctx.seed_list]
+        keep_all = [replay(w, rule={"kind": "keep_all"}).result for w in worlds]
+        rap = lambda x: period / x if math.isfinite(x) else 0.0  # noqa: E731
+        per_rate.append({
+            "rate_hz": rate,
+            "argmax": spread([rap(w.switches[0].adaptation_s) for w in worlds]),
+            "settle": spread([rap(w.switches[0].settle_s) for w in worlds]),
+            "keep_all": spread([rap(w.switches[0].adaptation_s) for w in keep_all]),
+            "argmax_data": _ticks(worlds[0].switches[0].adaptation_s, rate),
+            "settle_data": _ticks(worlds[0].switches[0].settle_s, rate),
+            "keep_all_data": _ticks(keep_all[0].switches[0].adaptation_s, rate),
+            "store_before": _store(worlds[0], _period(worlds[0], 0).begin - 1)})
+    with_sig = [p["settle"]["median"] for p in per_rate]
+    by_argmax = [p["argmax"]["median"] for p in per_rate]
+    without = [p["keep_all"]["median"] for p in per_rate]
     delta = [w / s if s > 0 else math.nan for s, w in zip(with_sig, without)]
-    path = plots.lines(rates, {"with significance": with_sig, "without (KeepAll)": without}, ctx.out / "fig3_24_frequency.png",
+    path = plots.lines(rates, {"with significance, by settle": with_sig, "with significance, by argmax": by_argmax,
+                               "without (KeepAll), by argmax": without}, ctx.out / "fig3_24_frequency.png",
                        "Rapidness against observation frequency (Fig. 3.24)", "observation frequency ν [Hz]", "rapidness",
                        logx=True, logy=True)
     csv = ctx.out / "frequency.csv"
-    csv.write_text("rate_hz,rapidness_significance,rapidness_keep_all,delta\n" +
-                   "".join(f"{r},{a},{b},{d}\n" for r, a, b, d in zip(rates, with_sig, without, delta)))
-    rows = [Row(f"ν = {r} Hz", f"{a:.1f} with, {b:.2f} without (δ = {d:.3f})", "rises with ν" if k == 0 else "")
-            for k, (r, a, b, d) in enumerate(zip(rates, with_sig, without, delta))]
+    csv.write_text("rate_hz,rapidness_settle,rapidness_argmax,rapidness_keep_all,delta\n" +
+                   "".join(f"{r},{_csv(a)},{_csv(b)},{_csv(c)},{_csv(d)}\n"
+                           for r, a, b, c, d in zip(rates, with_sig, by_argmax, without, delta)))
+    rows = [Row(f"ν = {p['rate_hz']} Hz", f"{_rapids(p['settle']['per_seed'])} by settle, {_rapids(p['argmax']['per_seed'])} "
+                f"by argmax; KeepAll {_rapids(p['keep_all']['per_seed'])} (δ = {d:.3f})", "rises with ν",
+                f"The rule keeps {p['settle_data']} 'left' data to settle and needs {p['argmax_data']} to argmax (store "
+                f"before the change {p['store_before']}), the same count at every ν, so its time is count/ν; KeepAll needs "
+                f"{p['keep_all_data']} data, about all of the {period:.0f} s of 'forward', so its rapidness stays near 1.")
+            for p, d in zip(per_rate, delta)]
+    store = largest_store(run_spec(with_overrides(base, rate_hz=rates[0])))
     text = (f"Two behaviors, {period:.0f} s of demonstration each (the second kept on so KeepAll can adapt too), "
-            "θ = 1e-6, Δ = 0.5. Rapidness = time between changes / adaptation time; δ = rapidness without / with "
-            "significance. As in the thesis the significance rule needs a fixed number of data, so its rapidness grows "
-            "with the frequency, while KeepAll's stays about 1. The thesis' δ → 1 at low frequency needs a period "
-            "holding fewer data than the rule keeps (22): below 0.4 Hz for 60 s periods, outside the loop's 1–1000 Hz.")
-    return Section("frequency", "Rapidness against observation frequency (3.7, Fig. 3.24)", rows,
-                   {"rate_hz": rates, "rapidness_significance": with_sig, "rapidness_keep_all": without, "delta": delta},
-                   [path, csv], text, "frequency: rapidness " + ", ".join(f"{r} Hz {a:.0f}" for r, a in zip(rates, with_sig)))
+            "θ = 1e-6, Δ = 0.5. Rapidness = time between changes / adaptation time (by settle: compared with the "
+            "thesis; by argmax beside it); δ = rapidness without / with significance (by settle). "
+            f"Figures: {_seeds_note(ctx)}. {WORLD_HAS_NO_EFFECT} The thesis' δ → 1 at low frequency needs a period "
+            f"holding fewer data than the rule keeps ({store}): below {store / period:.2f} Hz for {period:.0f} s periods, "
+            "outside the loop's 1–1000 Hz.")
+    figures = {"seeds": ctx.seed_list, "rate_hz": rates, "rapidness_significance": with_sig,
+               "rapidness_significance_argmax": by_argmax, "rapidness_keep_all": without, "delta": delta,
+               "per_rate": per_rate}
+    return Section("frequency", "Rapidness against observation frequency (3.7, Fig. 3.24)", rows, figures, [path, csv], text,
+                   "frequency: rapidness by settle " + ", ".join(f"{r} Hz {a:.0f}" for r, a in zip(rates, with_sig))
+                   + f"; median over {len(ctx.seed_list)} seeds")
+
+
+# ---------------------------------------------------------------- the choice of θ and Δ (3.5.1, Figs. 3.9-3.11)
+
+def _learning(theta: float, u: float, criterion: str, n: int) -> tuple[int, np.ndarray]:
+    """A fresh 3-behavior learner taught one behavior n times: the data it keeps before E < θ
+    (the learning time, in data) and P(b1) after each datum."""
+    learner = core.PreferenceLearner(3, core.SignificanceConfig(theta=theta, u=u, criterion=criterion))
+    trace = learner.observe_batch(np.zeros(n, dtype=np.int32))
+    kept = np.flatnonzero(trace["kept"])
+    return (int(kept[-1]) + 1 if kept.size else 0), np.asarray(trace["prior"])[:, 0]
+
+
+SIGNAL_NOTE = ("No world and no seed: a fresh three-behavior learner is taught one behavior at 20 Hz (the learner "
+               "alone, as in 3.5.1); the learning time is until the data stop being kept (E < θ), region a.")
+
+
+def fig_3_9(ctx: Context) -> Section:
+    us = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
+    rate, theta = 20.0, 1e-6
+    data = {c: [_learning(theta, u, c, 4000)[0] for u in us] for c in ("decision", "observed")}
+    secs = {f"{c} criterion": [d / rate for d in v] for c, v in data.items()}
+    path = plots.lines(us, secs, ctx.out / "fig3_9_learning_time_vs_u.png",
+                       f"Learning time against the integration limit u, θ = {theta:g} (Fig. 3.9)",
+                       "integration limit u (area Δ)", "learning time [s] at 20 Hz", logy=True)
+    csv = ctx.out / "fig3_9.csv"
+    csv.write_text("u,data_decision,data_observed\n" + "".join(f"{u:g},{a},{b}\n" for u, a, b in
+                                                               zip(us, data["decision"], data["observed"])))
+    d = data["decision"]
+    trend = all(a >= b for a, b in zip(d, d[1:]))
+    rows = [Row(f"u = {u:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "falls as u grows" if k == 0 else "↓",
+                f"{'Fewer' if k and a < d[k - 1] else 'As many'} data than at u = {us[k - 1]:g} ({d[k - 1]})" if k else
+                "The smallest area: the confidence needs the most data to stop changing by θ.")
+            for k, (u, a, b) in enumerate(zip(us, data["decision"], data["observed"]))]
+    text = (SIGNAL_NOTE + f" As in the thesis, a larger area needs fewer data ({'monotone' if trend else 'not monotone'} "
+            f"here: {d[0]} data at u = {us[0]:g}, {d[-1]} at u = {us[-1]:g}).")
+    return Section("fig-3.9", "Learning time against the area of integration (3.5.1, Fig. 3.9)", rows,
+                   {"u": us, "theta": theta, "rate_hz": rate, "data": data}, [path, csv], text,
+                   f"fig-3.9: learning time {d[0] / rate:.2f} s (u = {us[0]:g}) … {d[-1] / rate:.2f} s (u = {us[-1]:g}), θ = 1e-6")
+
+
+def fig_3_10(ctx: Context) -> Section:
+    thetas = [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
+    rate, u = 20.0, 0.5
+    data = {c: [_learning(t, u, c, 4000)[0] for t in thetas] for c in ("decision", "observed")}
+    secs = {f"{c} criterion": [d / rate for d in v] for c, v in data.items()}
+    path = plots.lines(thetas, secs, ctx.out / "fig3_10_learning_time_vs_theta.png",
+                       f"Learning time against θ, u = {u:g} (Fig. 3.10)", "threshold θ", "learning time [s] at 20 Hz",
+                       logx=True)
+    csv = ctx.out / "fig3_10.csv"
+    csv.write_text("theta,data_decision,data_observed\n" + "".join(f"{t:g},{a},{b}\n" for t, a, b in
+                                                                  zip(thetas, data["decision"], data["observed"])))
+    d = data["decision"]
+    rows = [Row(f"θ = {t:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "falls as θ grows" if k == 0 else "↑",
+                (f"{a - d[k - 1]} more data than at θ = {thetas[k - 1]:g}: a smaller θ keeps data longer" if k else
+                 "The largest θ: the first data already change the confidence by less."))
+            for k, (t, a, b) in enumerate(zip(thetas, data["decision"], data["observed"]))]
+    text = SIGNAL_NOTE + f" A higher θ needs fewer data ({d[0]} at θ = {thetas[0]:g}, {d[-1]} at θ = {thetas[-1]:g})."
+    return Section("fig-3.10", "Learning time against the threshold θ (3.5.1, Fig. 3.10)", rows,
+                   {"theta": thetas, "u": u, "rate_hz": rate, "data": data}, [path, csv], text,
+                   f"fig-3.10: learning time {d[0] / rate:.2f} s (θ = {thetas[0]:g}) … {d[-1] / rate:.2f} s (θ = {thetas[-1]:g}), u = 0.5")
+
+
+def fig_3_11(ctx: Context) -> Section:
+    thetas = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12]
+    rate, u, n = 20.0, 0.5, 200
+    curves = {t: _learning(t, u, "decision", n) for t in thetas}
+    t_axis = np.arange(1, n + 1) / rate
+    path = plots.probability_over_time(t_axis, {f"θ = {t:g}": c[1] for t, c in curves.items()}, 0.95,
+                                       ctx.out / "fig3_11_probability_vs_theta.png",
+                                       "P(b1) over time for several θ, against 0.95 (Fig. 3.11)")
+    final = {t: float(c[1][-1]) for t, c in curves.items()}
+    csv = ctx.out / "fig3_11.csv"
+    csv.write_text("theta,kept,p_final,reaches_095\n" + "".join(f"{t:g},{curves[t][0]},{final[t]:.6f},{int(final[t] >= 0.95)}\n"
+                                                                for t in thetas))
+    rows = [Row(f"θ = {t:g}", f"P(b1) = {final[t]:.3f} after {curves[t][0]} kept data "
+                f"({'reaches' if final[t] >= 0.95 else 'below'} 0.95)", "1e-6 reaches 0.95; higher θ fail",
+                f"With the `mean` estimator P = (1 + n)/(3 + n) = (1 + {curves[t][0]})/(3 + {curves[t][0]}) once the data "
+                f"stop being kept; 0.95 needs n ≥ 37.")
+            for t in thetas]
+    reach = [t for t in thetas if final[t] >= 0.95]
+    text = (SIGNAL_NOTE + " As in the thesis a higher θ stops short of 0.95; with our default `mean` estimator "
+            f"(1 + n)/(m + Σn) the first θ to reach it is {reach[0]:g}" if reach else SIGNAL_NOTE + " No θ shown reaches 0.95.") + \
+        " (the thesis chose 1e-6; its n_j/Σn estimator is 1 from the first datum of a single behavior)."
+    return Section("fig-3.11", "Probability of the behavior over time for several θ (3.5.1, Fig. 3.11)", rows,
+                   {"theta": thetas, "u": u, "rate_hz": rate, "kept": {f"{t:g}": curves[t][0] for t in thetas},
+                    "p_final": {f"{t:g}": final[t] for t in thetas}}, [path, csv], text,
+                   "fig-3.11: P(b1) settles at " + ", ".join(f"{final[t]:.3f} (θ = {t:g})" for t in thetas))
 
 
 # ---------------------------------------------------------------- policy experiments (4.5)
@@ -283,10 +687,13 @@ def _policy_plots(r: RunResult, ctx: Context, stem: str, name: str) -> list[Path
                                      f"Behavior probabilities during policy adaptation, {name} (Figs. 4.7/4.11)"),
              plots.sensor_change(r, SENSOR_5, 0, ctx.out / f"{stem}_change_sensor5_near.png",
                                  f"E of (sensor 5 = near), {name} (Fig. 4.8)")]
-    for p in periods(r.spec, len(r.log["time"])):
+    ps = periods(r.spec, len(r.log["time"]))
+    # the world as it was at the end of each period (wanderers and robot there), replayed once
+    snapshots = plots.world_at(r, [t for p in ps for t in (p.begin, p.end)])
+    for k, p in enumerate(ps):
         files.append(plots.trajectory(r, ctx.out / f"{stem}_trajectory_{p.label}_{p.begin}.png",
                                       f"{name}: {p.label}, {p.begin / rate:.0f}–{p.end / rate:.0f} s (Figs. 4.9/4.10)",
-                                      p.begin, p.end))
+                                      p.begin, p.end, snapshot=snapshots[2 * k + 1]))
     return files
 
 
@@ -361,14 +768,19 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
     held = representation_check(r)
     late, late_none = late_agreement(r), late_agreement(none)
     adapt = [s.adaptation_s for s in r.switches]
-    figures = {"switches": _switch_figures(r), "forget_none_switches": _switch_figures(none), "own_actions": own,
+    allr = _over_seeds(ctx, spec, r)
+    over = {f"switch_{k + 1}": {"to": s.to, "adaptation_s": spread(_field(allr, k, "adaptation_s")),
+                                "rapidness": spread(_field(allr, k, "rapidness"))} for k, s in enumerate(r.switches)}
+    figures = {"seeds": ctx.seed_list, "over_seeds": over, "switches": _switch_figures(r),
+               "forget_none_switches": _switch_figures(none), "own_actions": own,
                "representation_check": held, "late_agreement": late, "late_agreement_forget_none": late_none,
                "collisions": int(np.asarray(r.log["collisions"])[-1])}
     rows = [
-        Row(f"policy adaptation after {s.to}", _fmt(s.adaptation_s), "a few trials",
+        Row(f"policy adaptation after {s.to} ({_seeds_note(ctx)})", _times(_field(allr, k, "adaptation_s")), "a few trials",
             "Measured on the informative ticks only (where the new and the previous policy disagree), ≥ 95 % agreement "
-            "in every later window of 20.") for s in r.switches]
-    rows.append(Row("rapidness", ", ".join(_rapid(s.rapidness) for s in r.switches), "0.66",
+            "in every later window of 20.") for k, s in enumerate(r.switches)]
+    rows.append(Row("rapidness (median [min, max] over seeds)",
+                    ", ".join(_rapids(_field(allr, k, "rapidness")) for k in range(len(r.switches))), "0.66",
                     "The thesis' 0.66 means adaptation took 1.5 switch intervals; ours switches after 60 s."))
     rows.append(Row("agreement with the new policy, informative ticks of each period's last third",
                     ", ".join(f"{100 * a:.0f} %" for a in late) + " (forget='none': " +
@@ -378,7 +790,10 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
                     "—", "DESIGN 4.6's open question: eviction on a switch is what makes the policy stores adapt fast."))
     rows.append(Row("robot's own actions after the switch (user lets go half the time)",
                     f"{100 * own['informative_agree']:.0f} % of {own['informative_ticks']} informative ticks follow the new "
-                    f"policy ({100 * own['own_agree']:.0f} % of all {own['own_ticks']} own ticks)", "follows the new policy", ""))
+                    f"policy ({100 * own['own_agree']:.0f} % of all {own['own_ticks']} own ticks; seed {ctx.seed})",
+                    "follows the new policy",
+                    f"The rest, {100 * own['informative_agree_previous']:.0f} % of the informative ticks, follow the "
+                    "previous policy or neither: what the learner does when the user lets go."))
     if held:
         rows.append(Row(f"representation check: the last policy ({r.switches[-1].to if r.switches else '-'}) taught alone, "
                         "agreement on its informative ticks",
@@ -390,8 +805,10 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
             f"{', '.join(str(w) for w, _ in spec['teacher']['schedule'][1:])} steps at 20 Hz (the thesis switched after "
             "200 steps; at our 0.3 m/s a 10 s phase rarely meets the obstacle). Sensor 5 is the one at −10°.")
     return Section(key.replace("_", "-"), title, rows, figures, files, text,
-                   f"{key.replace('_', '-')}: policy adaptation {', '.join(_fmt(a) for a in adapt)}, rapidness "
-                   f"{', '.join(_rapid(s.rapidness) for s in r.switches)} (thesis: 0.66)")
+                   f"{key.replace('_', '-')}: policy adaptation "
+                   f"{', '.join(_times(_field(allr, k, 'adaptation_s')) for k in range(len(r.switches)))}, rapidness "
+                   f"{', '.join(_rapids(_field(allr, k, 'rapidness')) for k in range(len(r.switches)))} (thesis: 0.66); "
+                   f"over {len(allr)} seeds")
 
 
 def policy_static(ctx: Context) -> Section:
@@ -421,37 +838,55 @@ def baselines(ctx: Context) -> Section:
     for name in BASELINE_SCENARIOS:
         spec = _shorten(_spec(name, ctx), ctx, 0.5 if name.startswith("policy") else 0.4 if "tjunction" in name else 0.2)
         sig = run_spec(spec)
-        results = [(spec["learner"]["rule"], sig)] + [(rule, run_spec(with_overrides(spec, rule=rule)))
-                                                      for rule in baseline_rules(spec, sig)]
-        for rule, r in results:
+        rules = [spec["learner"]["rule"]] + baseline_rules(spec, sig)  # the baselines sized on the first seed's run
+        for rule in rules:
+            first = sig if rule is rules[0] else run_spec(with_overrides(spec, rule=rule))
+            allr = _over_seeds(ctx, with_overrides(spec, rule=rule), first)
+            n = len(first.switches)
             table.append({"scenario": name, "rule": rule_label(rule),
-                          "adaptation_s": [s.adaptation_s for s in r.switches],
-                          "rapidness": [s.rapidness for s in r.switches],
-                          "wrong_stable": int(sum(s.wrong_stable for s in r.switches)),
-                          "kept": float(np.nanmax(r.kept))})
+                          "adaptation_s": [s.adaptation_s for s in first.switches],
+                          "adaptation_median_s": [spread(_field(allr, k, "adaptation_s"))["median"] for k in range(n)],
+                          "over_seeds": {"adaptation_s": [spread(_field(allr, k, "adaptation_s")) for k in range(n)],
+                                         "rapidness": [spread(_field(allr, k, "rapidness")) for k in range(n)],
+                                         "wrong_stable": spread([sum(s.wrong_stable for s in x.switches) for x in allr]),
+                                         "kept_max": spread([float(np.nanmax(x.kept)) for x in allr])},
+                          "rapidness": [s.rapidness for s in first.switches],
+                          "wrong_stable": int(sum(s.wrong_stable for s in first.switches)),
+                          "kept": float(np.nanmax(first.kept))})
     path = ctx.out / "baselines.csv"
     with open(path, "w") as f:
-        f.write("scenario,rule,switch,adaptation_s,rapidness,wrong_stable_total,kept_max\n")
+        f.write("scenario,rule,switch,adaptation_s_median,adaptation_s_min,adaptation_s_max,rapidness_median,"
+                "wrong_stable_total_median,kept_max_median\n")
         for t in table:
-            for k, (a, rp) in enumerate(zip(t["adaptation_s"], t["rapidness"])):
-                f.write(f"{t['scenario']},\"{t['rule']}\",{k + 1},{a},{rp},{t['wrong_stable']},{t['kept']}\n")
-    md = ["| scenario | rule | adaptation after each switch | rapidness | wrong choices in stable halves | kept data (max) |",
-          "|---|---|---|---|---|---|"]
-    md += [f"| {t['scenario']} | {t['rule']} | {', '.join(_fmt(a) for a in t['adaptation_s'])} | "
-           f"{', '.join(_rapid(x) for x in t['rapidness'])} | {t['wrong_stable']} | {t['kept']:.0f} |" for t in table]
+            o = t["over_seeds"]
+            for k, (a, rp) in enumerate(zip(o["adaptation_s"], o["rapidness"])):
+                f.write(f"{t['scenario']},\"{t['rule']}\",{k + 1},{_csv(a['median'])},{_csv(a['min'])},{_csv(a['max'])},"
+                        f"{_csv(rp['median'])},{int(o['wrong_stable']['median'])},{_csv(o['kept_max']['median'])}\n")
+    png = plots.baselines(table, ctx.out / "baselines.png")
+    md = ["| scenario | rule | adaptation after each switch (argmax) | rapidness | wrong choices in stable halves | "
+          "kept data (max) |", "|---|---|---|---|---|---|"]
+    md += [f"| {t['scenario']} | {t['rule']} | {', '.join(_times(a['per_seed']) for a in t['over_seeds']['adaptation_s'])} | "
+           f"{', '.join(_rapids(r['per_seed']) for r in t['over_seeds']['rapidness'])} | "
+           f"{_spread_text(t['over_seeds']['wrong_stable']['per_seed'], lambda x: f'{x:.0f}')} | "
+           f"{_spread_text(t['over_seeds']['kept_max']['per_seed'], lambda x: f'{x:.0f}')} |" for t in table]
     text = ("Every scenario with the significance rule and the baselines of DESIGN 4.7 in the same learner, the same "
-            "world and seed. Window(n) holds as much as the significance rule's largest store, Forgetting has the "
-            "same memory (decay 1 − 1/n). 'Wrong in stable halves' counts ticks in the second half of each teaching "
-            "period where the learner's choice (preferences: argmax prior; policies: argmax Bel) is not what the user "
-            "wants.")
+            "world and seeds. Window(n) holds as much as the significance rule's largest store (first seed), "
+            "Forgetting has the same memory (decay 1 − 1/n). 'Wrong in stable halves' counts ticks in the second half "
+            "of each teaching period where the learner's choice (preferences: the unique argmax of the prior; "
+            "policies: argmax Bel) is not what the user wants. Every cell: "
+            f"{_seeds_note(ctx)}. In the preference scenarios the world has no effect on the learner's numbers (the "
+            "learner sees only the demonstrated label).")
     sig_rows = [t for t in table if t["rule"].startswith("significance")]
-    return Section("baselines", "Baselines side by side", [], {"table": table}, [path], text,
-                   f"baselines: {len(table)} runs; significance adapted in "
-                   f"{sum(all(math.isfinite(a) for a in t['adaptation_s']) for t in sig_rows)}/{len(sig_rows)} scenarios",
-                   "\n".join(md))
+    adapted = sum(all(math.isfinite(a) for a in t["adaptation_median_s"]) for t in sig_rows)
+    return Section("baselines", "Baselines side by side", [], {"seeds": ctx.seed_list, "table": table}, [path, png], text,
+                   f"baselines: {len(table)} settings over {len(ctx.seed_list)} seeds; significance adapted (median) in "
+                   f"{adapted}/{len(sig_rows)} scenarios", "\n".join(md))
 
 
 TARGETS: dict[str, Callable[[Context], Section]] = {
+    "fig-3.9": fig_3_9,
+    "fig-3.10": fig_3_10,
+    "fig-3.11": fig_3_11,
     "preference-junction": preference_junction,
     "preference-corridor": preference_corridor,
     "preference-peoplebot": preference_peoplebot,
@@ -479,35 +914,57 @@ def section_markdown(section: Section) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _json_default(value: Any) -> Any:
-    if isinstance(value, (np.integer,)):
+COUNT_KEYS = {"kept", "kept_at_end", "kept_max", "trials", "wrong_stable", "own_ticks", "informative_ticks", "collisions",
+              "kept_new", "guarded_new", "argmax_data", "settle_data", "keep_all_data"}
+
+
+def strict_json(value: Any, key: str = "") -> Any:
+    """A value strict JSON can hold: a time that never came (inf) or a figure that does not apply
+    (nan) becomes null; numpy numbers become Python ones; counts (COUNT_KEYS) become integers."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        value = dataclasses.asdict(value)
+    if isinstance(value, dict):
+        return {str(k): strict_json(v, str(k)) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [strict_json(v, key) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
         return int(value)
-    if isinstance(value, (np.floating,)):
-        return float(value)
-    raise TypeError(f"not JSON serialisable: {type(value)}")
+    if isinstance(value, (float, np.floating)):
+        x = float(value)
+        if not math.isfinite(x):
+            return None
+        return int(x) if key in COUNT_KEYS and x == int(x) else x
+    return value
 
 
-def reproduce(name: str, out: Path, seed: int = 1, short: bool = False) -> Section:
-    """Runs one target into out/<name>/ and writes its figures.json and report.md."""
+def reproduce(name: str, out: Path, seed: int = 1, short: bool = False, seeds: int = 5) -> Section:
+    """Runs one target into out/<name>/ and writes its figures.json and report.md. Seed-dependent
+    figures are median [min, max] over `seeds` seeds from `seed` on."""
     if name not in TARGETS:
         raise ValueError(f"unknown experiment '{name}': allowed are {', '.join(TARGETS)}, all")
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
-    section = TARGETS[name](Context(folder, seed, short))
+    section = TARGETS[name](Context(folder, seed, short, seeds))
+    missing = [r.measure for r in section.rows if not r.note.strip()]
+    if missing:
+        raise AssertionError(f"{name}: rows without a reason: {missing}")
     figures = folder / "figures.json"
-    figures.write_text(json.dumps({"target": name, "seed": seed, "short": short, **section.figures}, indent=1,
-                                  default=_json_default, allow_nan=True) + "\n")
+    figures.write_text(json.dumps(strict_json({"target": name, "seed": seed, "short": short, **section.figures}), indent=1,
+                                  allow_nan=False) + "\n")
     report = folder / "report.md"
     report.write_text(f"# {section.title}\n\n" + section_markdown(section).split("\n", 1)[1])
     section.files += [figures, report]
     return section
 
 
-def write_index(sections: list[Section], out: Path, seed: int, short: bool) -> Path:
+def write_index(sections: list[Section], out: Path, seed: int, short: bool, seeds: int = 5) -> Path:
     """out/report.md: every target's table, with links to its folder."""
     parts = ["# rapidadapt: the thesis' experiments reproduced", "",
-             f"Seed {seed}{' (short setting, not the thesis figures)' if short else ''}. Each section's data, plots "
-             "and report are in its folder.", ""]
+             f"Seeds {seed}–{seed + seeds - 1}: seed-dependent figures are median [min, max] over them; logs, plots and "
+             f"the sentences that quote one run are seed {seed}'s{' (short setting, not the thesis figures)' if short else ''}. "
+             "Each section's data, plots and report are in its folder.", ""]
     for s in sections:
         md = section_markdown(s).replace("](", f"]({s.name}/")
         parts.append(md)

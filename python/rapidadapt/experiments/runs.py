@@ -132,14 +132,19 @@ def periods(spec: Mapping[str, Any], ticks: int) -> list[Period]:
 
 @dataclasses.dataclass(frozen=True)
 class SwitchMeasure:
-    """The measures of one switch (DESIGN 9). Times in seconds; inf: never within the period."""
+    """The measures of one switch (DESIGN 9). Times in seconds; inf: never within the period; nan:
+    does not apply (settle for policies)."""
     time_s: float
     to: str
-    adaptation_s: float     # from the switch until the learner's choice is the new one for good
+    adaptation_s: float     # "argmax": from the switch until the new behavior is the unique argmax for good
     teaching_s: float       # of that, the time the user spent demonstrating (junction teaching waits)
     reach_95_s: float       # until P(new) >= 0.95 (preferences: the prior; policies: Bel of the wanted behavior)
-    settle_s: float         # until the new behavior's data stop being kept (preferences)
+    settle_s: float         # "settle": until the new behavior's data stop being kept (preferences; the end
+                            # of the thesis' region g, which is what the thesis reports as adaptation time)
     rapidness: float        # switch interval / adaptation time (the thesis' definition)
+    settle_rapidness: float  # switch interval / settle time (preferences)
+    settle_teaching_s: float  # of the settle time, the time the user spent demonstrating
+    p_new_max: float        # the highest P(new) within the period (preferences: the prior)
     teaching_rapidness: float  # switch interval / teaching time (inf: adapted before any new datum)
     wrong_stable: int       # ticks in the period's second half where the choice was not what the user wants
     kept: float             # data kept by the learner's stores at the end of the period (if known)
@@ -147,6 +152,16 @@ class SwitchMeasure:
 
 def _seconds(ticks: int, rate: float) -> float:
     return math.inf if ticks < 0 else ticks / rate
+
+
+def unique_argmax(values: np.ndarray) -> np.ndarray:
+    """Per row, the index of the largest value, or -1 where the largest is shared: a tie is not a
+    choice, so tied counts are not adaptation (the C++ measures use rapidadapt::unique_argmax)."""
+    values = np.asarray(values, dtype=float)
+    best = values.argmax(axis=1).astype(np.int32)
+    tied = np.count_nonzero(values == values.max(axis=1, keepdims=True), axis=1) > 1
+    best[tied] = -1
+    return np.ascontiguousarray(best)
 
 
 def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.ndarray | None = None) -> list[SwitchMeasure]:
@@ -157,7 +172,7 @@ def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.nda
     ps = periods(spec, n)
     policy = spec["teacher"]["kind"] == "policy"
     prior = np.asarray(log["prior"], dtype=float)
-    choice = np.ascontiguousarray(prior.argmax(axis=1).astype(np.int32))
+    choice = unique_argmax(prior)
     predicted = np.asarray(log["predicted"], dtype=np.int32)
     intended = np.asarray(log["intended"], dtype=np.int32)
     alternative = np.asarray(log["alternative"], dtype=np.int32)
@@ -174,22 +189,30 @@ def measure(spec: Mapping[str, Any], log: Mapping[str, np.ndarray], kept: np.nda
         if policy:
             adapt_t = core.policy_adaptation_ticks(predicted, intended, alternative, p.begin, p.end)
             reach_t = core.ticks_to_reach(p_wanted, p.begin, p.end, 0.95)
-            settle_t = -1
+            settle_t = -2  # does not apply
+            p_max = float(p_wanted[p.begin:p.end].max())
             wrong = int(np.count_nonzero(predicted[half:p.end] != intended[half:p.end]))
             to = str(p.label)
         else:
             adapt_t = core.adaptation_ticks(choice, p.begin, p.end, int(p.label))
             reach_t = core.ticks_to_reach(np.ascontiguousarray(prior[:, int(p.label)]), p.begin, p.end, 0.95)
             settle_t = core.settle_ticks(np.asarray(log["prior_kept"], dtype=bool), demonstrated, p.begin, p.end, int(p.label))
+            p_max = float(prior[p.begin:p.end, int(p.label)].max())
             wrong = int(np.count_nonzero(choice[half:p.end] != int(p.label)))
             to = behavior_name(int(p.label))
         adaptation = _seconds(adapt_t, rate)
+        settle = math.nan if settle_t == -2 else _seconds(settle_t, rate)
         taught_t = int(np.count_nonzero(teaching[p.begin:p.begin + adapt_t])) if adapt_t >= 0 else -1
         teaching_s = _seconds(taught_t, rate)
+        settle_teaching = (math.nan if settle_t == -2 else
+                           _seconds(int(np.count_nonzero(teaching[p.begin:p.begin + settle_t])) if settle_t >= 0 else -1, rate))
         out.append(SwitchMeasure(
             time_s=p.begin / rate, to=to, adaptation_s=adaptation, teaching_s=teaching_s,
-            reach_95_s=_seconds(reach_t, rate), settle_s=_seconds(settle_t, rate),
-            rapidness=core.rapidness(interval, adaptation), teaching_rapidness=core.rapidness(interval, teaching_s) if taught_t != 0 else math.inf,
+            reach_95_s=_seconds(reach_t, rate), settle_s=settle,
+            rapidness=core.rapidness(interval, adaptation),
+            settle_rapidness=math.nan if math.isnan(settle) else core.rapidness(interval, settle),
+            settle_teaching_s=settle_teaching, p_new_max=p_max,
+            teaching_rapidness=core.rapidness(interval, teaching_s) if taught_t != 0 else math.inf,
             wrong_stable=wrong, kept=float(kept[p.end - 1]) if kept is not None else math.nan))
     return out
 
