@@ -8,8 +8,9 @@ import sys
 import numpy as np
 import pytest
 
+import rapidadapt as ra
 from rapidadapt import cli
-from rapidadapt.experiments import reproduce, runs
+from rapidadapt.experiments import plots, reproduce, runs
 
 
 @pytest.fixture(scope="module")
@@ -24,23 +25,33 @@ def test_every_target_writes_data_plots_and_report(short_results, name):
     folder = short_results / name
     report = (folder / "report.md").read_text()
     assert report.startswith("# ") and "| " in report
-    figures = json.loads((folder / "figures.json").read_text())
+    figures = json.loads((folder / "figures.json").read_text(), parse_constant=_no_constant)  # strict JSON
     assert figures["target"] == name and figures["short"] is True
     assert list(folder.glob("*.csv")), "no data written"
+    for csv in folder.glob("*.csv"):
+        assert "inf" not in csv.read_text().lower().replace("informative", ""), f"{csv.name}: 'never' must be an empty cell"
     pngs = list(folder.glob("*.png"))
-    if name not in ("table-3.1", "baselines"):
-        assert pngs, "no plot written"
+    assert pngs, "no plot written"
+    for line in report.splitlines():  # every row of a measure table says why ours differs
+        if line.startswith("| ") and not line.startswith("| measure") and "---" not in line and line.count(" | ") == 3:
+            assert line.rstrip(" |").split(" | ")[-1].strip(), f"empty 'why' cell: {line}"
     for png in pngs:
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
     assert name in (short_results / "report.md").read_text()
 
 
+def _no_constant(name):
+    raise ValueError(f"not strict JSON: {name}")
+
+
 def _adaptation_from_columns(prior: np.ndarray, begin: int, end: int, label: int) -> int:
-    """DESIGN 9 by hand, independent of the library: the first tick from which argmax prior is the
-    new behavior up to the period's end."""
-    choice = prior.argmax(axis=1)
+    """DESIGN 9 by hand, independent of the library: the first tick from which the new behavior is
+    the unique largest prior up to the period's end (a tie is not adaptation)."""
+    def chosen(row):
+        others = [p for k, p in enumerate(row) if k != label]
+        return row[label] > max(others)
     for i in range(begin, end):
-        if (choice[i:end] == label).all():
+        if all(chosen(prior[t]) for t in range(i, end)):
             return i - begin + 1
     return -1
 
@@ -90,7 +101,7 @@ def test_corridor_defaults_significance_adapts_after_every_switch(full_results):
 def test_corridor_defaults_keep_all_does_not_adapt_within_40_s(full_results):
     figures = json.loads((full_results / "no-significance" / "figures.json").read_text())
     for s in figures["switches"]:
-        assert math.isinf(s["adaptation_s"]) or s["adaptation_s"] > 40
+        assert s["adaptation_s"] is None or s["adaptation_s"] > 40  # null: never (strict JSON)
     assert figures["p_left_40s_after"] < 0.5
 
 
@@ -136,3 +147,34 @@ def test_main_job_without_arguments(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "preference-corridor: adaptation" in done.stdout and "rapidness" in done.stdout
     assert (tmp_path / "results" / "preference-corridor" / "corridor_belief.png").is_file()
+
+
+def test_a_replay_of_the_demonstrations_equals_a_run_in_the_world():
+    """table-3.1 and the literal-rule rows replay the logged demonstrations through a fresh learner
+    instead of running the world again: the preference learner sees only the label, so both agree."""
+    spec = runs.scaled(reproduce.two_behaviors(reproduce.Context(None, seed=2), 60.0), 0.2)
+    world = runs.run_spec(spec)
+    for overrides in ({"theta": 1e-2}, {"u": 0.2}, {"criterion": "observed", "liveness": False}):
+        again = runs.run_spec(runs.with_overrides(spec, **overrides))
+        replayed = reproduce.replay(world, **overrides).result
+        assert np.array_equal(replayed.log["prior"], again.log["prior"])
+        assert np.array_equal(replayed.log["prior_kept"], again.log["prior_kept"])
+        assert replayed.switches == again.switches
+
+
+def test_trajectory_backgrounds_replay_the_world_at_the_time_drawn():
+    spec = runs.scaled(runs.load_spec("policy_dynamic"), 0.2)
+    r = runs.run_spec(spec)
+    n = len(r.log["time"])
+    snaps = plots.world_at(r, [n // 2, n])
+    # the log's pose is the one at the start of a tick: after n // 2 ticks the world is at tick n // 2's
+    assert snaps[0].pose == pytest.approx(tuple(r.log["pose"][n // 2]), abs=1e-12)
+    assert snaps[1].pose[:2] == pytest.approx(tuple(r.log["pose"][-1][:2]), abs=0.05)  # one tick on
+    # the wanderers moved between the two snapshots
+    assert not np.allclose(snaps[0].wanderer_tracks[-1], snaps[1].wanderer_tracks[-1])
+
+
+def test_ties_are_not_adaptation():
+    prior = np.array([[0.0, 0.2, 0.8], [0.0, 0.5, 0.5], [0.0, 0.6, 0.4]])
+    assert list(runs.unique_argmax(prior)) == [2, -1, 1]
+    assert ra.adaptation_ticks(runs.unique_argmax(prior), 0, 3, 1) == 3

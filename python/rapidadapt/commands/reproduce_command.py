@@ -8,6 +8,16 @@ from ..experiments import reproduce
 from .common import add_common, output_folder
 
 
+def _seed_count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seeds '{text}' is not an integer") from None
+    if not 1 <= n <= 100:
+        raise argparse.ArgumentTypeError(f"--seeds {n} is out of range: allowed are 1 to 100")
+    return n
+
+
 def _handler(args: argparse.Namespace) -> int:
     names = list(reproduce.TARGETS) if args.name == "all" else [args.name]
     if args.name != "all" and args.name not in reproduce.TARGETS:
@@ -16,10 +26,10 @@ def _handler(args: argparse.Namespace) -> int:
     sections = []
     for name in names:
         started = time.perf_counter()
-        section = reproduce.reproduce(name, out, seed=args.seed, short=args.short)
+        section = reproduce.reproduce(name, out, seed=args.seed, short=args.short, seeds=args.seeds)
         sections.append(section)
         print(section.headline if args.quiet else f"{section.headline}  [{time.perf_counter() - started:.1f} s]")
-    report = reproduce.write_index(sections, out, args.seed, args.short) if len(sections) > 1 else out / names[0] / "report.md"
+    report = reproduce.write_index(sections, out, args.seed, args.short, args.seeds) if len(sections) > 1 else out / names[0] / "report.md"
     if not args.quiet:
         print(f"report: {report} (data, plots and report of each experiment in {out}/<experiment>/)")
     return 0
@@ -32,6 +42,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    ", ".join(reproduce.TARGETS) + ".")
     p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(reproduce.TARGETS))
     add_common(p, out="results")
+    p.add_argument("--seeds", type=_seed_count, default=5, metavar="N",
+                   help="seed-dependent figures are median [min, max] over N seeds from --seed on (default 5)")
     p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")
     p.add_argument("--quiet", action="store_true", help="print only the results (no timings, no report path)")
     p.set_defaults(handler=_handler)

@@ -122,9 +122,18 @@ def _rapids(values: list[float]) -> str:
     return f"{_rapid(s['median'])} [{_rapid(s['min'])}, {_rapid(s['max'])}]"
 
 
-def _over_seeds(ctx: Context, spec: dict[str, Any], first: RunResult) -> list[RunResult]:
-    """The scenario run with every seed of the context (the first, already run, reused)."""
-    return [first] + [run_spec(with_overrides(spec, seed=s)) for s in ctx.seed_list[1:]]
+SEED_LOG_COLUMNS = ("time", "demonstrated", "teaching", "prior_kept", "prior")
+
+
+def _over_seeds(ctx: Context, spec: dict[str, Any], first: RunResult, stem: str | None = None) -> list[RunResult]:
+    """The scenario run with every seed of the context (the first, already run, reused). With a
+    stem, each seed's preference columns are written to <stem>_seed<N>_log.csv, so that every
+    figure over seeds can be recomputed from files (tests/python/test_report_figures.py does)."""
+    out = [first] + [run_spec(with_overrides(spec, seed=s)) for s in ctx.seed_list[1:]]
+    if stem:
+        for seed, r in zip(ctx.seed_list, out):
+            write_log_csv({k: r.log[k] for k in SEED_LOG_COLUMNS}, ctx.out / f"{stem}_seed{seed}_log.csv")
+    return out
 
 
 def _field(results: list[RunResult], k: int, name: str) -> list[float]:
@@ -261,7 +270,7 @@ def preference_junction(ctx: Context) -> Section:
     files.append(plots.preference_counts(r, ctx.out / "fig3_16_kept_data.png",
                                          "Kept data per behavior at the T-junction (Fig. 3.16)", by_teaching_time=True))
     files.append(plots.belief(r, ctx.out / "belief.png", "Bel(B) at the T-junction"))
-    allr = _over_seeds(ctx, spec, r)
+    allr = _over_seeds(ctx, spec, r, "junction")
     s, f = r.switches[0], _switch_story(r, 0)
     theta = float(spec["learner"]["rule"].get("theta", 1e-6))
     trials = [len(np.flatnonzero(np.diff(np.asarray(x.log["pose"])[:, 1]) < -1.0)) for x in allr]  # put back at the start
@@ -347,7 +356,7 @@ def _corridor_headline(name: str, allr: list[RunResult], thesis: str) -> str:
 
 def preference_corridor(ctx: Context) -> Section:
     r, files = _corridor_like(ctx, "preference_corridor", "virtual corridor", "corridor")
-    allr = _over_seeds(ctx, r.spec, r)
+    allr = _over_seeds(ctx, r.spec, r, "corridor")
     rows, over = _corridor_rows(ctx, r, allr, "3.75 s", "20")
     figures = {"seeds": ctx.seed_list, "switches": _switch_figures(r), "adaptation_s": [s.adaptation_s for s in r.switches],
                "settle_s": [s.settle_s for s in r.switches], "rapidness": [s.rapidness for s in r.switches],
@@ -366,7 +375,7 @@ def preference_corridor(ctx: Context) -> Section:
 
 def preference_peoplebot(ctx: Context) -> Section:
     r, files = _corridor_like(ctx, "preference_peoplebot", "PeopleBot corridor, 5 Hz", "peoplebot")
-    allr = _over_seeds(ctx, r.spec, r)
+    allr = _over_seeds(ctx, r.spec, r, "peoplebot")
     rows, over = _corridor_rows(ctx, r, allr, "≈ 4.7 s (75 s / 16)", "16", "Fig. 3.20")
     # The user changes again before the previous behavior became stable (Fig. 3.22).
     settle = r.switches[0].settle_s if r.switches else 1.0
@@ -380,7 +389,7 @@ def preference_peoplebot(ctx: Context) -> Section:
     files.append(plots.belief(unstable, ctx.out / "fig3_22_unstable_switch.png",
                               f"User changes again {early:g} s after the first change (Fig. 3.22)",
                               xlim=(t1 - 5, t1 + early + 15)))
-    un_all = _over_seeds(ctx, spec, unstable)
+    un_all = _over_seeds(ctx, spec, unstable, "peoplebot_unstable")
     last = len(unstable.switches) - 1
     fu, f1 = _switch_story(unstable, last), _switch_story(unstable, 0)
     rows.append(Row(f"change again {early:g} s later (before stable): argmax; settle of the third",
@@ -406,7 +415,7 @@ def no_significance(ctx: Context) -> Section:
     r = run_spec(spec)
     files = _write_run(r, ctx, "keep_all")
     files.append(plots.belief(r, ctx.out / "fig3_23_keep_all_belief.png", "Bel(B) without significance evaluation (Fig. 3.23)"))
-    allr = _over_seeds(ctx, spec, r)
+    allr = _over_seeds(ctx, spec, r, "keep_all")
     rate = float(spec["rate_hz"])
     s = r.switches[0]
     after = min(40.0, s.time_s)
@@ -491,6 +500,9 @@ def table_3_1(ctx: Context) -> Section:
     # One run in the world per seed; every cell is that run's demonstrations replayed with the cell's
     # rule (the preference learner sees nothing else: tests check a cell against a run in the world).
     worlds = [run_spec(with_overrides(base, seed=s)) for s in ctx.seed_list]
+    for seed, w in zip(ctx.seed_list, worlds):
+        write_log_csv({k: w.log[k] for k in SEED_LOG_COLUMNS}, ctx.out / f"table_seed{seed}_log.csv")
+    (ctx.out / "table_scenario.json").write_text(json.dumps(worlds[0].spec, indent=1) + "\n")
     grid = []
     for theta, u, thesis in TABLE_3_1:
         cells = {key: [_cell(replay(w, theta=theta, u=u, **options)) for w in worlds] for key, options in TABLE_VARIANTS.items()}
@@ -615,12 +627,14 @@ def fig_3_9(ctx: Context) -> Section:
                                                                zip(us, data["decision"], data["observed"])))
     d = data["decision"]
     trend = all(a >= b for a, b in zip(d, d[1:]))
-    rows = [Row(f"u = {u:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "falls as u grows" if k == 0 else "↓",
+    rows = [Row(f"u = {u:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "fewer data as u grows (a curve)",
                 f"{'Fewer' if k and a < d[k - 1] else 'As many'} data than at u = {us[k - 1]:g} ({d[k - 1]})" if k else
                 "The smallest area: the confidence needs the most data to stop changing by θ.")
             for k, (u, a, b) in enumerate(zip(us, data["decision"], data["observed"]))]
+    same = data["decision"] == data["observed"]
     text = (SIGNAL_NOTE + f" As in the thesis, a larger area needs fewer data ({'monotone' if trend else 'not monotone'} "
-            f"here: {d[0]} data at u = {us[0]:g}, {d[-1]} at u = {us[-1]:g}).")
+            f"here: {d[0]} data at u = {us[0]:g}, {d[-1]} at u = {us[-1]:g}). The `decision` and `observed` criteria "
+            f"{'keep the same data here (one behavior taught: the largest change is its own)' if same else 'differ here'}.")
     return Section("fig-3.9", "Learning time against the area of integration (3.5.1, Fig. 3.9)", rows,
                    {"u": us, "theta": theta, "rate_hz": rate, "data": data}, [path, csv], text,
                    f"fig-3.9: learning time {d[0] / rate:.2f} s (u = {us[0]:g}) … {d[-1] / rate:.2f} s (u = {us[-1]:g}), θ = 1e-6")
@@ -638,11 +652,13 @@ def fig_3_10(ctx: Context) -> Section:
     csv.write_text("theta,data_decision,data_observed\n" + "".join(f"{t:g},{a},{b}\n" for t, a, b in
                                                                   zip(thetas, data["decision"], data["observed"])))
     d = data["decision"]
-    rows = [Row(f"θ = {t:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "falls as θ grows" if k == 0 else "↑",
+    rows = [Row(f"θ = {t:g}", f"{a} data ({a / rate:.2f} s); observed {b} data", "shorter as θ grows (a curve)",
                 (f"{a - d[k - 1]} more data than at θ = {thetas[k - 1]:g}: a smaller θ keeps data longer" if k else
                  "The largest θ: the first data already change the confidence by less."))
             for k, (t, a, b) in enumerate(zip(thetas, data["decision"], data["observed"]))]
-    text = SIGNAL_NOTE + f" A higher θ needs fewer data ({d[0]} at θ = {thetas[0]:g}, {d[-1]} at θ = {thetas[-1]:g})."
+    same = data["decision"] == data["observed"]
+    text = (SIGNAL_NOTE + f" A higher θ needs fewer data ({d[0]} at θ = {thetas[0]:g}, {d[-1]} at θ = {thetas[-1]:g}). The "
+            f"`decision` and `observed` criteria {'keep the same data here' if same else 'differ here'}.")
     return Section("fig-3.10", "Learning time against the threshold θ (3.5.1, Fig. 3.10)", rows,
                    {"theta": thetas, "u": u, "rate_hz": rate, "data": data}, [path, csv], text,
                    f"fig-3.10: learning time {d[0] / rate:.2f} s (θ = {thetas[0]:g}) … {d[-1] / rate:.2f} s (θ = {thetas[-1]:g}), u = 0.5")
