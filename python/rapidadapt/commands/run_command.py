@@ -106,16 +106,22 @@ def rule_of(spec: Mapping[str, Any]) -> dict[str, Any]:
     return dict(spec["learner"]["rule"])
 
 
-def finite_or_none(value: Any) -> Any:
-    """A number for strict JSON: inf/nan (a time that never came) become null."""
+COUNT_KEYS = {"kept", "wrong_stable", "ticks", "taught_ticks", "collisions"}
+
+
+def finite_or_none(value: Any, key: str = "") -> Any:
+    """A number for strict JSON: inf/nan (a time that never came, a figure that does not apply)
+    become null; counts (COUNT_KEYS) are integers."""
     if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
+        if not math.isfinite(value):
+            return None
+        return int(value) if key in COUNT_KEYS and float(value) == int(value) else float(value)
     if isinstance(value, np.integer):
         return int(value)
     if isinstance(value, dict):
-        return {k: finite_or_none(v) for k, v in value.items()}
+        return {k: finite_or_none(v, k) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [finite_or_none(v) for v in value]
+        return [finite_or_none(v, key) for v in value]
     return value
 
 
@@ -210,14 +216,15 @@ def format_summary(summary: Mapping[str, Any], wall_s: float) -> str:
     if not switches:
         lines.append("switches      none within the duration")
         return "\n".join(lines)
-    header = ("switch", "time_s", "to", "adaptation_s", "teaching_s", "rapidness", "reach_95_s", "wrong_stable")
-    rows = [[str(i + 1), _fmt(s["time_s"]), str(s["to"]), _fmt(s["adaptation_s"]), _fmt(s["teaching_s"]),
+    header = ("switch", "time_s", "to", "adaptation_s", "settle_s", "teaching_s", "rapidness", "reach_95_s", "wrong_stable")
+    rows = [[str(i + 1), _fmt(s["time_s"]), str(s["to"]), _fmt(s["adaptation_s"]), _fmt(s["settle_s"]), _fmt(s["teaching_s"]),
              _fmt(s["rapidness"], 1), _fmt(s["reach_95_s"]), str(s["wrong_stable"])] for i, s in enumerate(switches)]
     widths = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(header)]
     lines.append("")
     lines.append("  ".join(h.rjust(w) for h, w in zip(header, widths)))
     lines += ["  ".join(v.rjust(w) for v, w in zip(r, widths)) for r in rows]
-    lines.append("(adaptation: until the learner's choice is the new one for good; teaching: of that, the time "
+    lines.append("(adaptation (argmax): until the new behavior is the unique argmax for good; settle: until its data "
+                 "stop being kept (preferences; the end of the thesis' region g); teaching: of the adaptation, the time "
                  "demonstrated; reach_95: until P(new) >= 0.95; wrong_stable: wrong choices in the period's "
                  "second half)")
     return "\n".join(lines)

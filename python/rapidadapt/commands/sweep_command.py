@@ -6,7 +6,7 @@ Writes DIR/sweep.csv (one row per grid point x seed x switch), DIR/sweep_summary
 grid point: median adaptation time over seeds and switches, fraction of switches adapted) and
 DIR/sweep.png (median adaptation time against the first swept parameter, one line per combination
 of the others). Each run depends only on its scenario and seed, so the tables do not depend on --jobs.
-A time that never came within its period is written as inf."""
+A time that never came within its period (or a figure that does not apply) is an empty cell."""
 from __future__ import annotations
 
 import argparse
@@ -115,7 +115,7 @@ def _task(payload: tuple[int, dict[str, Any]]) -> tuple[int, list[dict[str, Any]
 
 def _cell(value: Any) -> Any:
     if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ("inf" if value > 0 else "-inf" if value < 0 else "nan")
+        return repr(value) if math.isfinite(value) else ""
     return value
 
 

@@ -97,7 +97,7 @@ WORLD_HAS_NO_EFFECT = (
 def spread(values: list[float]) -> dict[str, Any]:
     """median, min and max over seeds ('never' = inf sorts last; the median of an odd count is a
     value of the list)."""
-    v = [float(x) for x in values]
+    v = [int(x) if isinstance(x, (int, np.integer)) and not isinstance(x, bool) else float(x) for x in values]
     return {"median": statistics.median_low(v), "min": min(v), "max": max(v), "per_seed": v}
 
 
@@ -232,9 +232,9 @@ def _argmax_note(f: dict[str, Any]) -> str:
 def _settle_note(f: dict[str, Any], theta: float) -> str:
     if f["settle_ticks"] < 0:
         return f"No '{f['to']}' datum was kept in the period."
-    return (f"'{f['to']}' data are kept until the store holds {f['at_settle']} ({f['settle_data']} data, "
-            f"{f['settle_ticks'] / f['rate']:.2f} s at {f['rate']:g} Hz); from then on every '{f['to']}' changes the "
-            f"confidence by less than θ = {theta:g} (region e).")
+    return (f"'{f['to']}' data are kept until the store holds {f['at_settle']} ({f['names']}): {f['settle_data']} "
+            f"data, {f['settle_data'] / f['rate']:.2f} s of demonstration at {f['rate']:g} Hz; from then on every "
+            f"'{f['to']}' changes the confidence by less than θ = {theta:g} (region e).")
 
 
 def _literal_note(lit: RunResult, k: int) -> str:
@@ -281,6 +281,7 @@ def preference_junction(ctx: Context) -> Section:
                "over_seeds": {"argmax_teaching_s": spread(teach), "settle_teaching_s": spread(settle_teach),
                               "argmax_s": spread(wall), "settle_s": spread(settle_wall), "trials": spread(trials)}}
     same = len(set(teach)) == 1 and len(set(settle_teach)) == 1
+    same_wall = len(set(wall)) == 1 and len(set(settle_wall)) == 1
     rows = [
         Row("settle (end of region g), in junction behavior time", _times(settle_teach), "6.5 s",
             _settle_note(f, theta) + " This is the one to compare: the thesis' shaded region of Fig. 3.16 is where the "
@@ -297,8 +298,8 @@ def preference_junction(ctx: Context) -> Section:
             f"after {s.time_s:.0f} s it turns left. Only the ticks in the junction region are data "
             f"(`teaches: junctions`): the way there is not a preference. Figures: {_seeds_note(ctx)} "
             f"(trials: {_spread_text(trials, lambda x: f'{x:.0f}')}). {WORLD_HAS_NO_EFFECT} Over these seeds "
-            f"the junction behavior times are {'the same' if same else 'not all the same'}; the wall-clock times "
-            "differ only by the drive.")
+            f"the junction behavior times are {'the same' if same else 'not all the same'}, and the wall-clock times "
+            f"{'are the same too (the drive to the junction does not change with the seed)' if same_wall else 'differ by the drive to the junction'}.")
     return Section("preference-junction", "Preference at a T-junction (3.6.1, Fig. 3.16)", rows, figures, files, text,
                    f"preference-junction: settle {_times(settle_teach)}, argmax {_times(teach)} of junction behavior "
                    f"(thesis: 6.5 s); over {len(allr)} seeds")
@@ -483,8 +484,8 @@ def _table_note(g: dict[str, Any]) -> str:
                      f"This cell exists only because of the guard: {d['guarded_new']} of the {d['kept_new']} kept 'left' "
                      "data were kept by the guard alone, and the thesis' rule to the letter never adapts.")
     elif (lit["argmax_s"], lit["settle_s"]) == (d["argmax_s"], d["settle_s"]):
-        parts.append(f"The rule without the guard gives the same times (the guard kept {d['guarded_new']} data alone "
-                     f"here, none needed): ours is faster than the thesis by keeping fewer data ({d['kept_new']} 'left', "
+        parts.append(f"The rule without the guard gives the same times (the guard kept {d['guarded_new']} data on its "
+                     f"own here): ours is faster than the thesis by keeping fewer data ({d['kept_new']} 'left', "
                      f"store {d['store_end']}) than its time implies at 20 Hz ({g['thesis_s'] * 20:.0f}).")
     elif not math.isfinite(lit["argmax_s"]):
         parts.append(f"The rule without the guard never adapts (its store stays at {lit['store_end']}); with it, "
@@ -555,6 +556,9 @@ def frequency(ctx: Context) -> Section:
     per_rate = []
     for rate in rates:
         worlds = [run_spec(with_overrides(base, rate_hz=rate, seed=s)) for s in ctx.seed_list]
+        for seed, w in zip(ctx.seed_list, worlds):  # what settle needs, for tests/python/test_report_figures.py
+            write_log_csv({k: w.log[k] for k in ("demonstrated", "prior_kept")},
+                          ctx.out / f"rate{rate}_seed{seed}_log.csv")
         keep_all = [replay(w, rule={"kind": "keep_all"}).result for w in worlds]
         rap = lambda x: period / x if math.isfinite(x) else 0.0  # noqa: E731
         per_rate.append({
