@@ -83,6 +83,16 @@ def run_module(path: Path, quick: bool, json_dir: Path, timeout: float, env) -> 
     return rows, check_rows(rows), elapsed
 
 
+def why_failed(error: str) -> str:
+    """The first line of the error and, for a module that crashed, the last line of its stderr (the
+    exception, e.g. "ModuleNotFoundError: No module named 'pyAgrum'"); the whole stderr goes into
+    results.md."""
+    lines = [line for line in error.splitlines() if line.strip()]
+    if not lines:
+        return "failed"
+    return lines[0] if len(lines) == 1 else f"{lines[0]}: {lines[-1].strip()}"
+
+
 def main(argv=None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     env = child_env()
@@ -95,7 +105,7 @@ def main(argv=None) -> int:
     for path in modules(args.only):
         rows, error, elapsed = run_module(path, args.quick, args.json_dir, args.timeout, env)
         failed += bool(error)
-        print(f"{path.stem}: {'FAILED: ' + error.splitlines()[0] if error else f'{len(rows)} rows'} ({elapsed:.1f} s)",
+        print(f"{path.stem}: {'FAILED: ' + why_failed(error) if error else f'{len(rows)} rows'} ({elapsed:.1f} s)",
               flush=True)
         sections.append((f"{path.stem} ({elapsed:.1f} s)", rows if not error else [], error))
     header.insert(2, ("Versions", machine.versions()))

@@ -78,3 +78,18 @@ def test_memory_stores_stay_bounded(quick_run):
     rows = quick_run[1]["bench_memory"]
     kept = {r["implementation"]: r["median"] for r in rows if "kept data" in r["implementation"]}
     assert kept["significance: kept data at the end"] < 1000 < kept["KeepAll: kept data at the end"]
+
+
+def test_a_failed_module_says_why():
+    import importlib
+    import sys as _sys
+    from pathlib import Path as _Path
+
+    root = str(_Path(__file__).resolve().parents[2])
+    if root not in _sys.path:
+        _sys.path.insert(0, root)
+    runner = importlib.import_module("bench.runner")
+    error = ("exit status 1\nTraceback (most recent call last):\n  File \"bench/bench_network.py\", line 3\n"
+             "ModuleNotFoundError: No module named 'pyAgrum'\n")
+    assert runner.why_failed(error) == "exit status 1: ModuleNotFoundError: No module named 'pyAgrum'"
+    assert runner.why_failed("timed out after 5 s") == "timed out after 5 s"

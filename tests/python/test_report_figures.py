@@ -215,3 +215,48 @@ def test_frequency_headline(results):
         parts.append(f"{rate} Hz {median_min_max(values)[0]:.0f}")
     expected = f"frequency: rapidness by settle {', '.join(parts)}; median over {len(SEEDS)} seeds"
     assert headline(readme_block("rapidadapt reproduce all --quiet"), "frequency") == expected
+
+
+def _replay_cell(folder: Path, seed: int, **rule):
+    cols = read_columns(folder / f"table_seed{seed}_log.csv")
+    d = [int(x) for x in cols["demonstrated"]]
+    learner = ra.PreferenceLearner(2, ra.SignificanceConfig(**rule))
+    trace = learner.observe_batch([x for x in d if x >= 0])
+    return d, trace, learner
+
+
+def test_readme_sentences_match_the_logs(results):
+    """The figures the README states in words, from the logs."""
+    out, _ = results
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    # the corridor: 22 old data kept; unique argmax after 12 new (10:12:0); kept until 0:22:0 = 22 data, 1.10 s
+    spec, d, kept, _, prior = load_run(out / "preference-corridor", "corridor", 1)
+    begin, end, label = schedule(spec, len(d))[1]
+    assert argmax_ticks(prior, begin, end, label) == 12
+    assert settle_ticks(d, kept, begin, end, label) == 22
+    assert sum(kept[:begin]) == 22  # what the store held of 'forward' before the change: all it ever kept
+    assert sum(1 for i in range(begin) if kept[i] and d[i] == 0) == 22
+    for phrase in ("holds 22 data of the old behavior", "unique argmax after 12 of its own (store 10:12:0)",
+                   "until the store holds 22 of them (0:22:0): 22 data, 1.10 s at 20 Hz", "would be 75 data"):
+        assert phrase in readme, phrase
+    # table-3.1: the two-behavior store keeps 18; at Δ = 0.2 and 0.1 it freezes at 26:28 and 54:55
+    folder = out / "table-3.1"
+    _, trace, learner = _replay_cell(folder, 1, theta=1e-6, u=0.5)
+    assert list(learner.counts()) == [0, 18]
+    stated = []
+    for u in (0.2, 0.1):
+        _, trace, learner = _replay_cell(folder, 1, theta=1e-6, u=u)
+        counts = [int(c) for c in learner.counts()]
+        p_max = max(row[1] for row in trace["prior"])
+        stated.append((f"{counts[0]}:{counts[1]}", f"{p_max:.2f}"))
+    assert stated == [("26:28", "0.52"), ("54:55", "0.50")]
+    assert "freezes at 26:28 and 54:55 (P(left) 0.52, 0.50)" in readme
+    # without the guard: the same times at Δ = 0.5, never at Δ < 0.5
+    for theta, u in TABLE:
+        _, with_guard, _ = _replay_cell(folder, 1, theta=theta, u=u)
+        _, literal, _ = _replay_cell(folder, 1, theta=theta, u=u, criterion="observed", liveness=False)
+        if u == 0.5:
+            assert list(with_guard["kept"]) == list(literal["kept"])
+        else:
+            assert max(row[1] for row in literal["prior"]) < 0.5
+    assert "gives the same times as ours at Δ = 0.5" in readme
