@@ -139,3 +139,22 @@ def test_help_documents_every_option(run_exe):
     for option in ["--scenario", "--duration", "--rate", "--pacing", "--overrun", "--seed", "--log", "--checkpoint",
                    "--checkpoint-every", "--resume", "--json", "--print-scenario", "--list", "--version"]:
         assert option in out
+
+
+def test_summary_reports_argmax_and_settle_as_the_python_measures_do(run_exe, tmp_path):
+    """rapidadapt-run's summary (C++ measures: unique argmax, settle) equals the Python measures on
+    its own log; counts are integers and a time that never came is null (strict JSON)."""
+    proc = run(run_exe, "preference_tjunction", "--duration", 200, "--log", tmp_path / "log.csv", "--json")
+    summary = json.loads(proc.stdout, parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}"))
+    assert isinstance(summary["stored"], int)
+    from rapidadapt.experiments import runs
+    spec = json.loads(run(run_exe, "preference_tjunction", "--duration", 200, "--print-scenario").stdout)
+    ours = runs.measure(spec, runs.read_log_csv(tmp_path / "log.csv"))
+    assert len(summary["switches"]) == len(ours) >= 1
+    for s, m in zip(summary["switches"], ours):
+        assert s["adaptation_s"] == pytest.approx(m.adaptation_s)
+        assert s["settle_s"] == pytest.approx(m.settle_s)
+    run(run_exe, "preference_tjunction", "--duration", 200, "--checkpoint", tmp_path / "t.ckpt")
+    resumed = json.loads(run(run_exe, "preference_tjunction", "--duration", 200, "--resume", tmp_path / "t.ckpt",
+                             "--json").stdout)
+    assert resumed["switches"] == summary["switches"]  # the settle column survives a checkpoint

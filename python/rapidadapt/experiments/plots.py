@@ -69,6 +69,14 @@ def preference_counts(result: RunResult, path: Path, title: str, by_teaching_tim
         ax.plot(t, result.counts[:, j], STYLES[j % 4], color=COLORS[j], label=f"b{j + 1} {BEHAVIOR_NAMES[j]}")
     if not by_teaching_time:
         _switch_lines(ax, result)
+    else:
+        # the thesis' shaded region: from the change until the new behavior's data stop being kept
+        teaching = np.cumsum(np.asarray(result.log["teaching"], dtype=float)) / rate
+        for k, (p, s) in enumerate(zip(periods(result.spec, len(t))[1:], result.switches)):
+            start = teaching[p.begin - 1] if p.begin > 0 else 0.0
+            if math.isfinite(s.settle_teaching_s):
+                ax.axvspan(start, start + s.settle_teaching_s, color=REGION_COLORS["g"], alpha=0.8,
+                           label=f"adaptation to {s.to}: its data kept ({s.settle_teaching_s:.2f} s)" if k == 0 else None)
     ax.set_xlabel("behavior execution time [s]" if by_teaching_time else "time [s]")
     ax.set_ylabel("kept data $N_j^{sig}$")
     _title(ax, title)
@@ -201,7 +209,9 @@ def sensor_change(result: RunResult, sensor: int, state: int, path: Path, title:
     ax.axhline(theta, color="k", lw=1, label=f"θ = {theta:g}")
     _switch_lines(ax, result)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"E of (s{sensor + 1} = near)")
+    criterion = result.spec["learner"]["rule"].get("criterion", "decision")
+    what = "max$_k$|ΔC$_k$|" if criterion == "decision" else "|ΔC$_j$|"
+    ax.set_ylabel(f"E = {what} of (s{sensor + 1} = near)")
     _title(ax, title)
     ax.legend(loc="best", fontsize=8)
     return _save(fig, path)

@@ -569,7 +569,8 @@ def frequency(ctx: Context) -> Section:
             "argmax_data": _ticks(worlds[0].switches[0].adaptation_s, rate),
             "settle_data": _ticks(worlds[0].switches[0].settle_s, rate),
             "keep_all_data": _ticks(keep_all[0].switches[0].adaptation_s, rate),
-            "store_before": _store(worlds[0], _period(worlds[0], 0).begin - 1)})
+            "store_before": _store(worlds[0], _period(worlds[0], 0).begin - 1),
+            "keep_all_before": _store(keep_all[0], _period(keep_all[0], 0).begin - 1)})
     with_sig = [p["settle"]["median"] for p in per_rate]
     by_argmax = [p["argmax"]["median"] for p in per_rate]
     without = [p["keep_all"]["median"] for p in per_rate]
@@ -585,8 +586,9 @@ def frequency(ctx: Context) -> Section:
     rows = [Row(f"ν = {p['rate_hz']} Hz", f"{_rapids(p['settle']['per_seed'])} by settle, {_rapids(p['argmax']['per_seed'])} "
                 f"by argmax; KeepAll {_rapids(p['keep_all']['per_seed'])} (δ = {d:.3f})", "rises with ν",
                 f"The rule keeps {p['settle_data']} 'left' data to settle and needs {p['argmax_data']} to argmax (store "
-                f"before the change {p['store_before']}), the same count at every ν, so its time is count/ν; KeepAll needs "
-                f"{p['keep_all_data']} data, about all of the {period:.0f} s of 'forward', so its rapidness stays near 1.")
+                f"before the change {p['store_before']}), the same count at every ν, so its time is count/ν; KeepAll holds "
+                f"{p['keep_all_before']} (forward:left) at the change and needs {p['keep_all_data']} 'left' data to outnumber "
+                "them, a whole period at any ν, so its rapidness stays near 1.")
             for p, d in zip(per_rate, delta)]
     store = largest_store(run_spec(with_overrides(base, rate_hz=rates[0])))
     text = (f"Two behaviors, {period:.0f} s of demonstration each (the second kept on so KeepAll can adapt too), "
@@ -683,7 +685,7 @@ def fig_3_11(ctx: Context) -> Section:
     rows = [Row(f"θ = {t:g}", f"P(b1) = {final[t]:.3f} after {curves[t][0]} kept data "
                 f"({'reaches' if final[t] >= 0.95 else 'below'} 0.95)", "1e-6 reaches 0.95; higher θ fail",
                 f"With the `mean` estimator P = (1 + n)/(3 + n) = (1 + {curves[t][0]})/(3 + {curves[t][0]}) once the data "
-                f"stop being kept; 0.95 needs n ≥ 37.")
+                f"stop being kept; 0.95 needs n ≥ {math.ceil((3 * 0.95 - 1) / (1 - 0.95) - 1e-9)}.")
             for t in thetas]
     reach = [t for t in thetas if final[t] >= 0.95]
     text = (SIGNAL_NOTE + " As in the thesis a higher θ stops short of 0.95; with our default `mean` estimator "
