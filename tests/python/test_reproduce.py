@@ -145,7 +145,7 @@ def test_bad_input_gives_clear_errors(tmp_path, capsys):
 def test_main_job_without_arguments(tmp_path):
     done = subprocess.run([sys.executable, "-m", "rapidadapt"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "preference-corridor: adaptation" in done.stdout and "rapidness" in done.stdout
+    assert "preference-corridor: → left settle" in done.stdout and "rapidness by settle" in done.stdout
     assert (tmp_path / "results" / "preference-corridor" / "corridor_belief.png").is_file()
 
 

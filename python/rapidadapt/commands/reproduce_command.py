@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 from ..experiments import reproduce
@@ -18,17 +19,48 @@ def _seed_count(text: str) -> int:
     return n
 
 
+def _one(item: tuple) -> tuple:
+    """One target (in a worker process when --jobs > 1): its section and how long it took."""
+    name, out, seed, short, seeds = item
+    started = time.perf_counter()
+    section = reproduce.reproduce(name, out, seed=seed, short=short, seeds=seeds)
+    return section, time.perf_counter() - started
+
+
+def _job_count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--jobs '{text}' is not an integer") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--jobs {n} is out of range: allowed are 1 or more")
+    return n
+
+
 def _handler(args: argparse.Namespace) -> int:
     names = list(reproduce.TARGETS) if args.name == "all" else [args.name]
     if args.name != "all" and args.name not in reproduce.TARGETS:
         raise ValueError(f"unknown experiment '{args.name}': allowed are {', '.join(reproduce.TARGETS)}, all")
     out = output_folder(args.out)
     sections = []
-    for name in names:
-        started = time.perf_counter()
-        section = reproduce.reproduce(name, out, seed=args.seed, short=args.short, seeds=args.seeds)
-        sections.append(section)
-        print(section.headline if args.quiet else f"{section.headline}  [{time.perf_counter() - started:.1f} s]")
+    jobs = min(args.jobs, len(names))
+    work = [(name, out, args.seed, args.short, args.seeds) for name in names]
+    if jobs > 1:
+        # targets are independent: run them on `jobs` processes, print in the usual order
+        import concurrent.futures
+        import multiprocessing
+
+        context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            results = pool.map(_one, work)
+            for section, seconds in results:
+                sections.append(section)
+                print(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]", flush=True)
+    else:
+        for item in work:
+            section, seconds = _one(item)
+            sections.append(section)
+            print(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]", flush=True)
     report = reproduce.write_index(sections, out, args.seed, args.short, args.seeds) if len(sections) > 1 else out / names[0] / "report.md"
     if not args.quiet:
         print(f"report: {report} (data, plots and report of each experiment in {out}/<experiment>/)")
@@ -44,6 +76,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_common(p, out="results")
     p.add_argument("--seeds", type=_seed_count, default=5, metavar="N",
                    help="seed-dependent figures are median [min, max] over N seeds from --seed on (default 5)")
+    p.add_argument("--jobs", type=_job_count, default=min(2, os.cpu_count() or 1), metavar="N",
+                   help="run the targets of 'all' on N processes (default: 2, or 1 on one core); the files are the "
+                        "same whatever N")
     p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")
     p.add_argument("--quiet", action="store_true", help="print only the results (no timings, no report path)")
     p.set_defaults(handler=_handler)
