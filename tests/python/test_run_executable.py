@@ -146,7 +146,7 @@ def test_options_take_name_equals_value_and_a_resume_needs_no_scenario(run_exe, 
     run(run_exe, "--duration=2", "--seed=4", "policy_static", "--checkpoint", ckpt)
     resumed = run(run_exe, "--resume", ckpt, "--duration=4", "--json")  # the checkpoint's own scenario
     summary = json.loads(resumed.stdout)
-    assert summary["ticks"] == 80 and summary["executed"] == 40 and summary["scenario"] == "policy_static"
+    assert summary["ticks"] == 80 and summary["executed_ticks"] == 40 and summary["scenario"] == "policy_static"
     shorter = run(run_exe, "--resume", ckpt, "--duration", "1", check=False)
     assert shorter.returncode == 2 and "already holds 40 ticks (2 s)" in shorter.stderr
     other_seed = run(run_exe, "policy_static", "--seed", "9", "--resume", ckpt, "--duration", "4", check=False)

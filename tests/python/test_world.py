@@ -41,7 +41,7 @@ def test_builtin_names_and_files():
         assert arenas.path(name).is_file()  # shipped for users to read and copy
         # the world does not read them: the built-in arenas are compiled into the library
         assert ra.Arena.find(name).source == f"built-in arena '{name}'"
-        assert ra.Arena.find(name).static_segments().tolist() == ra.Arena.load(arenas.path(name)).static_segments().tolist()
+        assert ra.Arena.find(name).static_segments().tolist() == ra.Arena.load(str(arenas.path(name))).static_segments().tolist()
 
 
 def test_an_arena_folder_on_the_search_path_overrides_a_built_in(tmp_path, monkeypatch):

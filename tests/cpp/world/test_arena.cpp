@@ -98,7 +98,8 @@ TEST_CASE("malformed arena files name the file, the field and what was expected"
 
 TEST_CASE("unknown names and missing files") {
   CHECK_THROWS_AS(find_arena("t_junctoin"), std::invalid_argument);
-  CHECK_THROWS_WITH(find_arena("t_junctoin"), doctest::Contains("built-in arenas are t_junction"));
+  CHECK_THROWS_WITH(find_arena("t_junctoin"), doctest::Contains("built-in arenas are corridor, dynamic_obstacles"));
+  CHECK_THROWS_WITH(find_arena("t_junctoin"), doctest::Contains("(did you mean 't_junction'?)"));
   CHECK_THROWS_AS(find_arena("/no/such/arena.json"), ArenaFileError);
   CHECK_THROWS_WITH(load_arena("/no/such/arena.json"), doctest::Contains("/no/such/arena.json"));
   // A directory given first wins over the compiled-in arena; without one no file is read.
