@@ -8,4 +8,5 @@ void bind_learning(pybind11::module_& m);  // confidence, keeping rules, evidenc
 void bind_network(pybind11::module_& m);   // BeliefNetwork
 void bind_world(pybind11::module_& m);     // World, sensors, arenas, rendering
 void bind_loop(pybind11::module_& m);      // teachers, ControlLoop and its log, Scenario, Run
+void bind_ask(pybind11::module_& m);       // AskConfig, AskRule, AskingTeacher (design.md §4.12)
 }

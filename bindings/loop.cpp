@@ -280,6 +280,10 @@ py::dict log_arrays(const TickLog& log, std::size_t first = 0) {
   d["predicted"] = gather(log.predicted);
   d["action"] = gather(log.action);
   d["collisions"] = gather(log.collisions);
+  if (log.asking) {  // design.md §4.12: only with an ask rule, so logs without one are unchanged
+    d["asked"] = gather(log.asked.matrix());
+    d["ask_reason"] = gather(log.ask_reason);
+  }
   return d;
 }
 

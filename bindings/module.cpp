@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   rapidadapt::bindings::bind_network(m);
   rapidadapt::bindings::bind_world(m);
   rapidadapt::bindings::bind_loop(m);
+  rapidadapt::bindings::bind_ask(m);  // after learning and loop: it adds members to their classes
 }

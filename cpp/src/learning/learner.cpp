@@ -1,5 +1,6 @@
 #include "rapidadapt/learning/learner.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,12 @@ void Learner::check_states(const int* states) const {
                                   " is out of range: it must be in [0, " + std::to_string(cards[i]) + ")");
     }
   }
+}
+
+double Learner::confidence(const int* /*states*/, const double* belief) const {
+  double best = 0.0;
+  for (int b = 0; b < behaviors(); ++b) best = std::max(best, belief[b]);
+  return best;
 }
 
 }  // namespace rapidadapt

@@ -1,5 +1,6 @@
 #include "rapidadapt/learning/policy_learner.hpp"
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -7,6 +8,7 @@
 
 #include "learning/rule_json.hpp"
 #include "learning/store_json.hpp"
+#include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/confidence.hpp"
 #include "rapidadapt/learning/estimator.hpp"
 #include "rapidadapt/network/belief_network.hpp"
@@ -91,6 +93,17 @@ double PolicyLearner::stored() const {
   double total = prior_store_.total();
   for (const EvidenceStore& s : stores_) total += s.total();
   return total;
+}
+
+double PolicyLearner::evidence(const int* states) const {
+  double least = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < sensors(); ++i) least = std::min(least, stores_[static_cast<std::size_t>(store_index(i, states[i]))].total());
+  return least;
+}
+
+double PolicyLearner::confidence(const int* states, const double* belief) const {
+  const SignificanceConfig* sig = std::get_if<SignificanceConfig>(&rule());
+  return confidence_of_best(belief, behaviors(), evidence(states), 1.0, sig ? sig->u : 0.5);
 }
 
 void PolicyLearner::posterior_unchecked(const int* states, double* out) const {

@@ -4,6 +4,7 @@
 
 #include "learning/rule_json.hpp"
 #include "learning/store_json.hpp"
+#include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/confidence.hpp"
 #include "rapidadapt/learning/estimator.hpp"
 
@@ -42,6 +43,11 @@ PreferenceLearner PreferenceLearner::from_checkpoint_payload(const std::string& 
 }
 
 void PreferenceLearner::refresh() { estimate_distribution(store_.counts(), estimator_of(store_.rule()), prior_); }
+
+double PreferenceLearner::confidence(const int* /*states*/, const double* /*belief*/) const {
+  const SignificanceConfig* sig = std::get_if<SignificanceConfig>(&store_.rule());
+  return confidence_of_best(store_.counts().data(), behaviors(), 1.0, 1.0, sig ? sig->u : 0.5);
+}
 
 int PreferenceLearner::choice() const {
   Eigen::Index best;

@@ -85,12 +85,21 @@ void ControlLoop::reserve_log(std::size_t rows) {
   if (rows <= log_.capacity()) return;
   if (log_.size() > 0) throw std::logic_error("reserve_log: drain the log before growing it");
   log_ = TickLog(rows, static_cast<int>(world_.sensor_count()), learner_.behaviors());
+  log_.asking = ask_ != nullptr;
+}
+
+void ControlLoop::set_ask_rule(AskRule* rule) {
+  ask_ = rule;
+  log_.asking = rule != nullptr;
 }
 
 void ControlLoop::tick() {
   const int* states = world_.states().data();
-  const std::optional<int> command = teacher_.command(world_.time(), world_);
-  const std::optional<int> datum = teacher_.last_demonstration();
+  std::optional<int> command, datum;
+  if (!ask_) {
+    command = teacher_.command(world_.time(), world_);
+    datum = teacher_.last_demonstration();
+  }
   const Eigen::Index row = log_.next_row();
   log_.time[row] = world_.time();
   const Pose pose = world_.pose();
@@ -102,6 +111,15 @@ void ControlLoop::tick() {
   infer(states, row);  // before learning: what the robot would do here now
   log_.belief.row(row).maxCoeff(&best_before_);
   log_.predicted[row] = static_cast<int>(best_before_);
+  if (ask_) {
+    // The robot decides whether to ask before the user acts (design.md §4.12).
+    const AskDecision d = ask_->decide(learner_, states, log_.belief.row(row).data());
+    log_.asked[row] = d.ask;
+    log_.ask_reason[row] = static_cast<int>(d.reason);
+    teacher_.robot_request(d.ask, static_cast<int>(best_before_));
+    command = teacher_.command(world_.time(), world_);
+    datum = teacher_.last_demonstration();
+  }
   if (datum) {
     observe(states, *datum, row);
   } else {
@@ -111,6 +129,7 @@ void ControlLoop::tick() {
     log_.change.row(row).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   if (datum) infer(states, row);  // after learning (unchanged when nothing was taught)
+  if (ask_) ask_->observe(states, log_.predicted[row], datum ? *datum : -1);
   const int action = command ? *command : learner_.act(states);
   world_.apply(action);
   world_.advance(period_);

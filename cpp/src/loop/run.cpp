@@ -66,6 +66,7 @@ std::vector<SwitchPoint> switch_points(const ScenarioSpec& spec) {
 Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
   const auto n = static_cast<std::size_t>(spec.ticks());
   for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_}) v->reserve(n);
+  if (scenario_.ask_rule()) asked_.reserve(n);
 }
 
 void Run::resume(const std::string& checkpoint_path) {
@@ -97,11 +98,21 @@ void Run::resume(const std::string& checkpoint_path) {
     throw CheckpointError(origin + ": the recorded columns differ in length");
   }
   std::unique_ptr<Learner> learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
+  // Asking (design.md §4.12): the requests are replayed too, and the rule's own state restored.
+  std::vector<int> asked;
+  AskRule* rule = scenario_.ask_rule();
+  if (rule) {
+    if (!j.contains("asked") || !j.contains("ask_state")) throw CheckpointError(origin + ": the run asked, but the checkpoint has no requests");
+    asked = decode(j.at("asked").get<std::string>(), 2, origin);
+    if (asked.size() != actions.size()) throw CheckpointError(origin + ": the recorded columns differ in length");
+  }
   World& world = scenario_.world();
   Teacher& teacher = scenario_.teacher();
   const double period = scenario_.loop().period();
-  for (int a : actions) {
+  for (std::size_t k = 0; k < actions.size(); ++k) {
+    const int a = actions[k];
     if (a < 0) throw CheckpointError(origin + ": a recorded action is missing");
+    if (rule) teacher.robot_request(asked[k] > 0, predicted[k]);
     teacher.command(world.time(), world);  // keeps the teacher's own state in step
     world.apply(a);
     world.advance(period);
@@ -113,6 +124,14 @@ void Run::resume(const std::string& checkpoint_path) {
   alternative_ = std::move(alternative);
   prior_choice_ = std::move(prior_choice);
   taught_ = j.at("taught").get<std::int64_t>();
+  if (rule) {
+    try {
+      rule->restore_state(j.at("ask_state").get<std::string>());
+    } catch (const std::exception& e) {
+      throw CheckpointError(origin + ": the ask rule's state is invalid (" + e.what() + ")");
+    }
+    asked_ = std::move(asked);
+  }
   scenario_.replace_learner(std::move(learner));
 }
 
@@ -128,6 +147,7 @@ void Run::drain(std::FILE* csv) {
     log.prior.row(r).maxCoeff(&best);
     prior_choice_.push_back(static_cast<int>(best));
     taught_ += log.teaching[r];
+    if (log.asking) asked_.push_back(log.asked[r] ? 1 : 0);
     if (csv) log.append_csv_row(k, csv_buffer_);
   }
   if (csv && !csv_buffer_.empty()) {
@@ -176,7 +196,7 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
 
 void Run::save_checkpoint(const std::string& path) const {
   const std::string model = checkpoint_text(scenario_.learner());
-  const json payload = {{"scenario", json::parse(scenario_.spec().to_json())},
+  json payload = {{"scenario", json::parse(scenario_.spec().to_json())},
                         {"ticks", actions_.size()},
                         {"taught", taught_},
                         {"actions", encode(actions_)},
@@ -185,6 +205,10 @@ void Run::save_checkpoint(const std::string& path) const {
                         {"alternative", encode(alternative_)},
                         {"prior_choice", encode(prior_choice_)},
                         {"model", model}};
+  if (const AskRule* rule = scenario_.ask_rule()) {
+    payload["asked"] = encode(asked_);
+    payload["ask_state"] = rule->state_json();
+  }
   write_file_atomically(path, seal_document("Run", payload.dump()));
 }
 
@@ -212,6 +236,10 @@ RunSummary Run::summary() const {
   r.stored = sc.learner().stored();
   r.pacing = sc.loop().pacing_report();
   r.realtime = sc.spec().pacing == Pacing::realtime;
+  if (sc.spec().ask) {
+    r.asked = 0;
+    for (int a : asked_) r.asked += a;
+  }
   const auto points = switch_points(sc.spec());
   const double rate = sc.spec().rate_hz;
   for (std::size_t s = 1; s < points.size(); ++s) {
@@ -240,6 +268,7 @@ std::string RunSummary::to_json() const {
             {"wall_s", wall_s},       {"executed_ticks", executed}, {"ticks_per_s", wall_s > 0 ? executed / wall_s : 0.0},
             {"taught_ticks", taught}, {"collisions", collisions}, {"stored", stored},
             {"switches", switches_json}};
+  if (asked >= 0) j["asked_ticks"] = asked;
   if (realtime) {
     j["lateness_us"] = {{"p50", pacing.p50_us}, {"p99", pacing.p99_us}, {"max", pacing.max_us},
                         {"overruns", pacing.overruns}, {"skipped", pacing.skipped}};
@@ -253,7 +282,9 @@ std::string RunSummary::to_text() const {
   s.precision(2);
   s << scenario << ": " << ticks << " ticks, " << simulated_s << " s simulated; " << executed << " ticks run here in "
     << wall_s * 1e3 << " ms (" << (wall_s > 0 ? executed / wall_s : 0.0) << " ticks/s); taught " << taught << " ticks; " << collisions
-    << " collisions; " << stored << " data kept\n";
+    << " collisions; " << stored << " data kept";
+  if (asked >= 0) s << "; asked on " << asked << " ticks";
+  s << "\n";
   for (const SwitchSummary& w : switches) {
     s << "  switch at " << w.time_s << " s to " << w.to << ": adaptation ";
     if (std::isinf(w.adaptation_s)) s << "never"; else s << w.adaptation_s << " s";

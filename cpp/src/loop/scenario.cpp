@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rapidadapt/loop/asking_teacher.hpp"
 #include "rapidadapt/world/arena.hpp"
 #include "learning/rule_json.hpp"
 
@@ -51,7 +52,8 @@ const std::map<std::string, const char*>& builtin_texts() {
 Policy policy_of(const json& v) { return policy_from_name(v.get<std::string>()); }
 
 TeacherSpec parse_teacher(const json& j) {
-  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate"}, "teacher");
+  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate", "answers", "response_delay_s",
+                 "correction"}, "teacher");
   TeacherSpec t;
   t.kind = j.value("kind", t.kind);
   if (t.kind != "policy" && t.kind != "preference") {
@@ -84,12 +86,43 @@ TeacherSpec parse_teacher(const json& j) {
     t.duty_on = d.at(1).get<double>();
   }
   t.error_rate = j.value("error_rate", t.error_rate);
+  if (j.contains("answers")) {
+    const std::string answers = j.at("answers").get<std::string>();
+    if (answers != "always" && answers != "asked")
+      throw std::invalid_argument("teacher.answers '" + answers + "' is unknown: allowed are 'always', 'asked'");
+    t.answers_when_asked = answers == "asked";
+  }
+  t.response_delay_s = j.value("response_delay_s", t.response_delay_s);
+  t.correction = j.value("correction", t.correction);
   return t;
 }
 
+AskConfig parse_ask(const json& j) {
+  check_keys(j, {"gate", "evidence", "tau", "margin", "contradiction_ticks", "budget", "budget_window", "cba_confidence",
+                 "cba_distance"}, "ask");
+  AskConfig a;
+  if (j.contains("gate")) a.gate = parse_ask_gate(j.at("gate").get<std::string>());
+  a.evidence = j.value("evidence", a.evidence);
+  a.tau = j.value("tau", a.tau);
+  a.margin = j.value("margin", a.margin);
+  a.contradiction_ticks = j.value("contradiction_ticks", a.contradiction_ticks);
+  a.budget = j.value("budget", a.budget);
+  a.budget_window = j.value("budget_window", a.budget_window);
+  a.cba_confidence = j.value("cba_confidence", a.cba_confidence);
+  a.cba_distance = j.value("cba_distance", a.cba_distance);
+  a.validate();
+  return a;
+}
+
+json ask_to_json(const AskConfig& a) {
+  return {{"gate", to_string(a.gate)}, {"evidence", a.evidence}, {"tau", a.tau}, {"margin", a.margin},
+          {"contradiction_ticks", a.contradiction_ticks}, {"budget", a.budget}, {"budget_window", a.budget_window},
+          {"cba_confidence", a.cba_confidence}, {"cba_distance", a.cba_distance}};
+}
+
 ScenarioSpec parse_spec(const json& j) {
-  check_keys(j, {"name", "arena", "seed", "rate_hz", "duration_s", "pacing", "overrun", "robot", "sensors", "teacher", "learner"},
-             "scenario");
+  check_keys(j, {"name", "arena", "seed", "rate_hz", "duration_s", "pacing", "overrun", "robot", "sensors", "teacher", "learner",
+                 "ask"}, "scenario");
   ScenarioSpec s;
   s.name = j.value("name", std::string("scenario"));
   if (!j.contains("arena")) throw std::invalid_argument("scenario: the field 'arena' (a built-in name or a path) is required");
@@ -126,6 +159,8 @@ ScenarioSpec parse_spec(const json& j) {
     s.behaviors = l.value("behaviors", s.behaviors);
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
   }
+  if (j.contains("ask")) s.ask = parse_ask(j.at("ask"));
+  if (s.teacher.answers_when_asked && !s.ask) s.ask = AskConfig{};
   LoopConfig{s.rate_hz, s.pacing, s.overrun, 1}.validate();
   return s;
 }
@@ -153,6 +188,12 @@ std::string ScenarioSpec::to_json() const {
                    {"error_rate", teacher.error_rate}}},
       {"learner", {{"kind", learner}, {"behaviors", behaviors}, {"rule", rule_to_json(rule)}}}};
   if (teacher.kind == "preference") j["teacher"]["teaches"] = to_string(teacher.teaches);
+  if (teacher.answers_when_asked) {
+    j["teacher"]["answers"] = "asked";
+    j["teacher"]["response_delay_s"] = teacher.response_delay_s;
+    j["teacher"]["correction"] = teacher.correction;
+  }
+  if (ask) j["ask"] = ask_to_json(*ask);
   return j.dump(1);
 }
 
@@ -214,17 +255,20 @@ Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   }
   teacher_->set_duty(t.duty_period, t.duty_on);
   teacher_->set_error_rate(t.error_rate);
+  if (t.answers_when_asked) asking_teacher_ = std::make_unique<AskingTeacher>(*teacher_, t.response_delay_s, t.correction, spec_.seed);
   if (spec_.learner == "policy") {
     learner_ = std::make_unique<PolicyLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
                                                spec_.rule);
   } else {
     learner_ = std::make_unique<PreferenceLearner>(spec_.behaviors, spec_.rule);
   }
+  if (spec_.ask) ask_ = std::make_unique<AskRule>(*spec_.ask, *learner_);
   build_loop(LoopConfig{spec_.rate_hz, spec_.pacing, spec_.overrun, 4096});
 }
 
 void Scenario::build_loop(const LoopConfig& config) {
-  loop_ = std::make_unique<ControlLoop>(*world_, *learner_, *teacher_, config);
+  loop_ = std::make_unique<ControlLoop>(*world_, *learner_, teacher(), config);
+  loop_->set_ask_rule(ask_.get());
 }
 
 void Scenario::replace_learner(std::unique_ptr<Learner> learner) {

@@ -27,6 +27,8 @@ TickLog::TickLog(std::size_t capacity, int sensors, int behaviors) {
   predicted.resize(n);
   action.resize(n);
   collisions.resize(n);
+  asked.resize(n);
+  ask_reason.resize(n);
 }
 
 Eigen::Index TickLog::next_row() {
@@ -48,7 +50,7 @@ std::string TickLog::csv_header() const {
   for (Eigen::Index i = 0; i < change.cols(); ++i) h += ",change" + std::to_string(i);
   for (Eigen::Index b = 0; b < prior.cols(); ++b) h += ",prior" + std::to_string(b);
   for (Eigen::Index b = 0; b < belief.cols(); ++b) h += ",belief" + std::to_string(b);
-  return h + ",predicted,action,collisions\n";
+  return h + ",predicted,action,collisions" + (asking ? ",asked,ask_reason\n" : "\n");
 }
 
 namespace {
@@ -80,6 +82,10 @@ void TickLog::append_csv_row(std::size_t k, std::string& out) const {
   out += ',', put(out, static_cast<long long>(predicted[r]));
   out += ',', put(out, static_cast<long long>(action[r]));
   out += ',', put(out, static_cast<long long>(collisions[r]));
+  if (asking) {
+    out += ',', put(out, static_cast<long long>(asked[r]));
+    out += ',', put(out, static_cast<long long>(ask_reason[r]));
+  }
   out += '\n';
 }
 

@@ -10,8 +10,9 @@ from .common import add_common, output_folder
 
 def _handler(args: argparse.Namespace) -> int:
     names = list(reproduce.TARGETS) if args.name == "all" else [args.name]
-    if args.name != "all" and args.name not in reproduce.TARGETS:
-        raise ValueError(f"unknown experiment '{args.name}': allowed are {', '.join(reproduce.TARGETS)}, all")
+    if args.name != "all" and args.name not in reproduce.TARGETS and args.name not in reproduce.EXTRA_TARGETS:
+        raise ValueError(f"unknown experiment '{args.name}': allowed are "
+                         f"{', '.join([*reproduce.TARGETS, *reproduce.EXTRA_TARGETS])}, all")
     out = output_folder(args.out)
     sections = []
     for name in names:
@@ -29,7 +30,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reproduce", help="the thesis' experiments: data, plots and a report beside the thesis' figures",
                        description="Runs one of the thesis' experiments (or all) in the Box2D world and writes, into "
                                    "OUT/NAME/, its data (CSV, JSON), plots (PNG) and report.md. Experiments: " +
-                                   ", ".join(reproduce.TARGETS) + ".")
+                                   ", ".join(reproduce.TARGETS) + "; by name only (not in 'all'): " +
+                                   ", ".join(reproduce.EXTRA_TARGETS) + ".")
     p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(reproduce.TARGETS))
     add_common(p, out="results")
     p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")

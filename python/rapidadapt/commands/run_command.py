@@ -181,6 +181,8 @@ def summary_of(result: runs.RunResult, source: str) -> dict[str, Any]:
         "collisions": collisions,
         "kept": float(result.kept[-1]) if ticks else 0.0,
         "switches": [dataclasses.asdict(s) for s in result.switches],
+        # asking (design.md §4.12): only for runs with an ask rule, so other summaries are unchanged
+        **({"asked_ticks": int(np.count_nonzero(np.asarray(log["asked"], dtype=bool)))} if "asked" in log else {}),
     }
 
 
@@ -206,6 +208,8 @@ def format_summary(summary: Mapping[str, Any], wall_s: float) -> str:
         f"collisions    {summary['collisions']}",
         f"kept data     {_fmt(summary['kept'], 0)}",
     ]
+    if "asked_ticks" in summary:
+        lines.append(f"asked ticks   {summary['asked_ticks']}")
     switches = summary["switches"]
     if not switches:
         lines.append("switches      none within the duration")
@@ -261,6 +265,13 @@ def plot_trajectory(result: runs.RunResult, path: Path) -> Path:
 def _run(args: argparse.Namespace) -> int:
     spec = resolve_spec(args.scenario, seed=args.seed, duration_s=args.duration, rate_hz=args.rate, rule=args.rule,
                         theta=args.theta, u=args.u, criterion=args.criterion)
+    if args.ask is not None:  # the user answers only when the robot asks (design.md §4.12)
+        from ..experiments import interactive
+
+        spec = interactive.asking_spec(spec, args.ask, response_delay_s=args.response_delay, correction=args.correction)
+        check_spec(spec)
+    elif args.response_delay or args.correction:
+        raise ValueError("--response-delay and --correction apply to a teacher that answers only when asked: add --ask")
     out = output_folder(args.out)
     start = time.perf_counter()
     # the progress bar: the loop draws it on a terminal (runs.run_spec passes it on for preference runs)
@@ -326,6 +337,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--u", type=u_value, default=None, metavar="U",
                    help="integration limit, 0 < U <= 0.5 (default: the scenario's)")
     p.add_argument("--criterion", choices=CRITERIA, default=None, help="significance criterion (default: the scenario's)")
+    p.add_argument("--ask", nargs="?", const="thesis", default=None, choices=("thesis", "cba", "thrifty", "never"),
+                   metavar="GATE", help="the user answers only when the robot asks; GATE decides when it asks: thesis "
+                                        "(default: unfamiliar, ambiguous, contradicted), cba, thrifty, never (design.md §4.12)")
+    p.add_argument("--response-delay", type=float, default=0.0, metavar="S",
+                   help="with --ask: seconds from a request to the user's answer (default 0)")
+    p.add_argument("--correction", type=float, default=0.0, metavar="P",
+                   help="with --ask: probability that the user steps in unasked when the robot's action is wrong (default 0)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON instead of a table")
     p.add_argument("--no-plots", action="store_true", help="skip belief.png and trajectory.png")
     p.set_defaults(handler=_run)

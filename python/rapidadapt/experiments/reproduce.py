@@ -464,6 +464,34 @@ TARGETS: dict[str, Callable[[Context], Section]] = {
 }
 
 
+def interactive(ctx: Context) -> Section:
+    """The robot that asks (design.md §4.12): experiments/interactive.py. Not part of `all`, so the
+    thesis' targets' outputs stay as they were; run it by name."""
+    from . import interactive as experiment
+
+    seeds = list(range(ctx.seed, ctx.seed + (2 if ctx.short else 5)))
+    figures = experiment.experiment(ctx.out, seeds=seeds, short=ctx.short)
+    files = [ctx.out / f for f in figures["files"]] + experiment.write_outputs(figures, ctx.out)
+    checks = figures["done_when"]
+    table = ("### Done-when (issue 15), medians over the seeds\n\n" + experiment.done_markdown(checks) +
+             "\n\n### Every gate, per user change: median [min, max] over the seeds\n\n" + experiment.table_markdown(figures))
+    text = (f"Seeds {seeds[0]}–{seeds[-1]}. The user answers only when the robot asks (`teacher.answers: asked`), except "
+            "`always` (the user teaches every tick, as in the other targets). Gates: `thesis` (ours: unfamiliar, ambiguous "
+            "with τ set online as a quantile for a 1 % budget, contradicted), `cba` (Chernova & Veloso: max Bel < 0.8 or "
+            "an undemonstrated state), `cba (matched …)` (its threshold chosen from a grid so its demonstrations come "
+            "closest to ours), `thrifty` (ThriftyDAgger-style: doubt 1 − max Bel above its online 99 % quantile). "
+            "Demonstrations: ticks with a datum; requests: ticks on which the robot asked; wrong choices: the robot's own "
+            "choice (argmax Bel before the tick's datum) against what the user wants, on informative ticks (policies: "
+            "where the two policies disagree; preferences: every tick).")
+    return Section("interactive", "The robot that asks (thesis 5.3.1, issue 15)", [], figures, files, text,
+                   "interactive: " + "; ".join(f"{c['scenario']} demos {100 * c['demo_ratio']:.1f} % of always-teach, "
+                                               f"adapted {', '.join(c['adapted'])}" for c in checks), table)
+
+
+# Targets run by name only (not by `all`, whose outputs stay as they were).
+EXTRA_TARGETS: dict[str, Callable[[Context], Section]] = {"interactive": interactive}
+
+
 def section_markdown(section: Section) -> str:
     lines = [f"## {section.title}", "", f"`rapidadapt reproduce {section.name}`", ""]
     if section.text:
@@ -489,11 +517,11 @@ def _json_default(value: Any) -> Any:
 
 def reproduce(name: str, out: Path, seed: int = 1, short: bool = False) -> Section:
     """Runs one target into out/<name>/ and writes its figures.json and report.md."""
-    if name not in TARGETS:
-        raise ValueError(f"unknown experiment '{name}': allowed are {', '.join(TARGETS)}, all")
+    if name not in TARGETS and name not in EXTRA_TARGETS:
+        raise ValueError(f"unknown experiment '{name}': allowed are {', '.join([*TARGETS, *EXTRA_TARGETS])}, all")
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
-    section = TARGETS[name](Context(folder, seed, short))
+    section = {**TARGETS, **EXTRA_TARGETS}[name](Context(folder, seed, short))
     figures = folder / "figures.json"
     figures.write_text(json.dumps({"target": name, "seed": seed, "short": short, **section.figures}, indent=1,
                                   default=_json_default, allow_nan=True) + "\n")

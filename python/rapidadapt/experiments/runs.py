@@ -17,7 +17,8 @@ from .. import _core as core
 
 BEHAVIOR_NAMES = ("forward", "left", "right")
 LOG_SCALARS = ("time", "command", "demonstrated", "intended", "alternative", "teaching", "prior_kept",
-               "prior_change", "predicted", "action", "collisions")
+               "prior_change", "predicted", "action", "collisions", "asked", "ask_reason")  # asked, ask_reason: only
+# in logs of runs with an ask rule (design.md §4.12)
 LOG_MATRICES = {"pose": ("x", "y", "theta"), "ranges": "range", "states": "state", "kept": "kept",
                 "change": "change", "prior": "prior", "belief": "belief"}
 
@@ -299,7 +300,7 @@ def read_log_csv(path: Any) -> dict[str, np.ndarray]:
     log: dict[str, np.ndarray] = {}
     for name in LOG_SCALARS:
         if name in cols:
-            dtype = float if name in ("time", "prior_change") else (bool if name in ("teaching", "prior_kept") else np.int64)
+            dtype = float if name in ("time", "prior_change") else (bool if name in ("teaching", "prior_kept", "asked") else np.int64)
             log[name] = cols[name].astype(dtype)
     for name, prefix in LOG_MATRICES.items():
         keys = list(prefix) if isinstance(prefix, tuple) else sorted(

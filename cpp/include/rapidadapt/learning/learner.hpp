@@ -56,6 +56,15 @@ class Learner {
   // Throws std::invalid_argument unless states holds one valid state per sensor.
   void check_states(const int* states) const;
 
+  // Asking (design.md §4.12, learning/ask.hpp): what an AskRule reads of a learner, per state.
+  // Neither may allocate. Both have defaults, so a learner that knows nothing better still works.
+  // evidence(s): the kept evidence (Dirichlet mass, data) of the least-informed store that a datum
+  //   in s would go to. Default: stored().
+  virtual double evidence(const int* /*states*/) const { return stored(); }
+  // confidence(s, belief): the degree of confidence (§4.1) of the behavior the learner would choose
+  //   in s, in [0, 1]; belief is posterior(s). Default: the largest entry of belief.
+  virtual double confidence(const int* states, const double* belief) const;
+
   // The learner's full state as a JSON document (configuration and every store's contents), from
   // which restore_learner() (loop/checkpoint.hpp) rebuilds an equal learner.
   virtual std::string checkpoint_payload() const = 0;

@@ -59,6 +59,11 @@ class PolicyLearner final : public Learner {
   EvidenceStore& mutable_store(int i, int d);
   void refresh();
   double stored() const override;  // kept data over all stores
+  // Asking (§4.12): evidence(s) = the fewest data kept by a store (i, s_i) that s touches;
+  // confidence(s, Bel) = C_k (§4.1) of the best behavior k of a Dirichlet with mean Bel(B | s)
+  // and mass evidence(s): alpha = 1 + Bel * evidence(s). Little evidence or a flat Bel: low.
+  double evidence(const int* states) const override;
+  double confidence(const int* states, const double* belief) const override;
 
   // Bel(B | hard evidence s) into out (m entries). Validates the states.
   void posterior(const int* states, double* out) const override;

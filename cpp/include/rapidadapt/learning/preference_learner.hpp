@@ -47,6 +47,10 @@ class PreferenceLearner final : public Learner {
   void posterior(const int* states, double* out) const override;     // = prior()
   int act(const int* /*states*/) const override { return choice(); }
   double stored() const override { return store_.total(); }
+  // Asking (§4.12): the store's kept data, and the degree of confidence C_k (§4.1) of the chosen
+  // behavior k at alpha = 1 + counts (u from the rule; 0.5 for the baselines).
+  double evidence(const int* /*states*/) const override { return store_.total(); }
+  double confidence(const int* states, const double* belief) const override;
   std::string checkpoint_payload() const override;
   std::unique_ptr<Learner> clone() const override { return std::make_unique<PreferenceLearner>(*this); }
 

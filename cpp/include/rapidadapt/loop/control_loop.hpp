@@ -20,6 +20,7 @@
 #include <memory>
 #include <vector>
 
+#include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/learner.hpp"
 #include "rapidadapt/loop/teacher.hpp"
 #include "rapidadapt/loop/tick_log.hpp"
@@ -68,6 +69,13 @@ class ControlLoop {
   // between() if given (drain the log, check for a stop request); it returns false to stop.
   PacingReport run(std::int64_t ticks, const std::function<bool()>& between = {});
 
+  // Asking (design.md §4.12): with a rule, every tick first asks it whether the robot requests a
+  // demonstration (logged as asked, ask_reason), tells the teacher (Teacher::robot_request, which
+  // an AskingTeacher answers) and, after the teacher, tells the rule what the user gave. The rule
+  // must outlive the loop (or be replaced); null turns asking off. Never call it inside a tick.
+  void set_ask_rule(AskRule* rule);
+  AskRule* ask_rule() { return ask_; }
+
   // Makes the log hold at least `rows` ticks (allocates; call it between runs, never in one).
   void reserve_log(std::size_t rows);
   double period() const { return period_; }
@@ -98,6 +106,7 @@ class ControlLoop {
   PacingReport report_;
   std::vector<double> lateness_us_;  // reserved before a realtime run
   Eigen::Index best_before_ = 0;
+  AskRule* ask_ = nullptr;
 };
 
 }  // namespace rapidadapt

@@ -29,6 +29,7 @@ struct RunSummary {
   double simulated_s = 0.0, wall_s = 0.0;
   std::int64_t taught = 0, collisions = 0;
   double stored = 0.0;  // data kept by the learner's stores at the end
+  std::int64_t asked = -1;  // ticks on which the robot asked (design.md §4.12); -1: no ask rule
   std::vector<SwitchSummary> switches;
   PacingReport pacing;
   bool realtime = false;
@@ -62,6 +63,7 @@ class Run {
 
   Scenario scenario_;
   std::vector<int> actions_, predicted_, intended_, alternative_, prior_choice_;
+  std::vector<int> asked_;  // with an ask rule: 1 on the ticks the robot asked (replayed on resume)
   std::int64_t taught_ = 0, executed_ = 0;
   double wall_s_ = 0.0;
   std::string csv_buffer_;

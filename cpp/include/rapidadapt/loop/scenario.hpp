@@ -12,7 +12,12 @@
 //                "duty": [period_s, on_s], "error_rate": 0 }
 //           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600,
 //                "teaches": "route" | "junctions" | "stated", ... },
-//   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } } }
+//   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } },
+//   "ask":     { "gate": "thesis" | "cba" | "thrifty" | "never", "evidence": 3, "tau": 0.95, ... } }
+// Asking (design.md §4.12): "ask" gives the loop an ask rule (learning/ask.hpp, AskConfig's
+// fields); the teacher's "answers": "asked" (with "response_delay_s", "correction") makes the
+// user answer only when asked (loop/asking_teacher.hpp) and implies an ask rule (defaults when
+// "ask" is absent). Neither appears in to_json() unless it is on.
 #include <memory>
 #include <optional>
 #include <string>
@@ -31,6 +36,9 @@ struct TeacherSpec {
   PreferenceTeaching teaches = PreferenceTeaching::route;
   double duty_period = 0.0, duty_on = 0.0;
   double error_rate = 0.0;
+  bool answers_when_asked = false;  // "answers": "asked" (default "always")
+  double response_delay_s = 0.0;
+  double correction = 0.0;          // probability of an unasked correction of a wrong robot action
 };
 
 struct ScenarioSpec {
@@ -46,6 +54,7 @@ struct ScenarioSpec {
   std::string learner = "policy";  // "policy" | "preference"
   int behaviors = 3;
   KeepingRule rule = SignificanceConfig{};
+  std::optional<AskConfig> ask;  // the ask rule, if any (always set when the teacher answers when asked)
 
   std::int64_t ticks() const;  // duration_s * rate_hz, rounded
   std::string to_json() const;
@@ -77,7 +86,9 @@ class Scenario {
   const ScenarioSpec& spec() const { return spec_; }
   World& world() { return *world_; }
   const World& world() const { return *world_; }
-  Teacher& teacher() { return *teacher_; }
+  Teacher& teacher() { return asking_teacher_ ? static_cast<Teacher&>(*asking_teacher_) : *teacher_; }
+  AskRule* ask_rule() { return ask_.get(); }
+  const AskRule* ask_rule() const { return ask_.get(); }
   ControlLoop& loop() { return *loop_; }
   const ControlLoop& loop() const { return *loop_; }
   // The learner the loop drives; replace_learner() swaps in a loaded checkpoint of the same type.
@@ -90,6 +101,8 @@ class Scenario {
   ScenarioSpec spec_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Teacher> teacher_;
+  std::unique_ptr<Teacher> asking_teacher_;  // wraps teacher_ when the user answers only when asked
+  std::unique_ptr<AskRule> ask_;
   std::unique_ptr<Learner> learner_;
   std::unique_ptr<ControlLoop> loop_;
 };

@@ -25,7 +25,9 @@ class Teacher {
  public:
   virtual ~Teacher() = default;
 
-  std::optional<int> command(double t, const World& world);
+  // Virtual so that a teacher wrapping another (AskingTeacher, loop/asking_teacher.hpp) can answer
+  // only when asked; a subclass that overrides it reports what it did through record().
+  virtual std::optional<int> command(double t, const World& world);
   virtual bool episode_over(double /*t*/, const World& /*world*/) { return false; }
 
   // Teaching while fmod(t, period) < on; period 0 means always (the default).
@@ -48,8 +50,20 @@ class Teacher {
   // none, or a teacher that does not say). Where it differs from last_decision(), the state tells
   // which of the two the robot follows: the measure of policy adaptation counts only those.
   int last_alternative() const { return last_alternative_; }
+  // True when the demonstration is a label of its own rather than the command (labels()).
+  bool labelling() const { return labels(); }
+  // Asking (design.md §4.12): before command(), a loop with an ask rule tells the teacher whether
+  // the robot asks now and what it would do on its own. Only AskingTeacher listens.
+  virtual void robot_request(bool /*asked*/, int /*robot_choice*/) {}
 
  protected:
+  // For an overriding command(): one step done, with this decision, alternative and datum.
+  void record(int decision, int alternative, std::optional<int> demonstration) {
+    ++steps_;
+    last_decision_ = decision;
+    last_alternative_ = alternative;
+    last_demonstration_ = demonstration;
+  }
   explicit Teacher(std::uint64_t seed = 0) : rng_(seed) {}
   // What the user wants now (called on every command(), teaching or not, so a scripted teacher
   // keeps track of the route). Return nothing to demonstrate nothing.

@@ -49,6 +49,11 @@ struct TickLog {
   Eigen::VectorXi predicted;             // the learner's choice for these states before this tick's datum
   Eigen::VectorXi action;                // the behavior the robot executed
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> collisions;  // cumulative contacts after the tick
+  // Asking (design.md §4.12), filled when the loop has an ask rule (`asking`); the CSV then ends
+  // with the columns asked, ask_reason (0 none, 1 unfamiliar, 2 ambiguous, 3 contradicted).
+  bool asking = false;
+  Eigen::Array<bool, Eigen::Dynamic, 1> asked;
+  Eigen::VectorXi ask_reason;
 
   // The CSV header and one row (k-th oldest), for the executable's log file.
   std::string csv_header() const;
