@@ -110,7 +110,11 @@ void AskRule::remember_state(const int* states) {
 }
 
 bool AskRule::budget_ask(double doubt) {
-  credit_ = std::min(1.0, credit_ + config_.budget);
+  // Half the budget goes to the ticks of highest doubt (the quantile), half to probes: one ask
+  // after 2 / budget ticks without any. A doubt that only falls (a store filling up) would
+  // otherwise stay below the quantile of its own past for a whole window.
+  const double share = config_.budget / 2;
+  credit_ = std::min(1.0, credit_ + share);
   window_[window_next_] = doubt;
   window_next_ = (window_next_ + 1) % window_.size();
   window_size_ = std::min(window_size_ + 1, window_.size());
@@ -120,10 +124,10 @@ bool AskRule::budget_ask(double doubt) {
     return doubt > 1.0 - config_.tau;  // until the window is filled: the fixed threshold
   }
   std::copy_n(window_.begin(), window_size_, scratch_.begin());
-  const auto k = static_cast<std::ptrdiff_t>(std::floor((1.0 - config_.budget) * static_cast<double>(window_size_ - 1)));
+  const auto k = static_cast<std::ptrdiff_t>(std::floor((1.0 - share) * static_cast<double>(window_size_ - 1)));
   std::nth_element(scratch_.begin(), scratch_.begin() + k, scratch_.begin() + static_cast<std::ptrdiff_t>(window_size_));
   threshold_ = scratch_[static_cast<std::size_t>(k)];
-  return doubt > threshold_ || (doubt >= threshold_ && credit_ >= 1.0);
+  return doubt > threshold_ || credit_ >= 1.0;
 }
 
 AskDecision AskRule::decide(const Learner& learner, const int* states, const double* belief) {

@@ -11,12 +11,13 @@
 //           contradicted: the user's datum differed from the robot's choice in this state within
 //           the last `contradiction_ticks` ticks. With budget > 0 (budget mode) tau is not fixed:
 //           it is set online, ThriftyDAgger-like, as the quantile of the doubt 1 - confidence over
-//           the last `budget_window` ticks that no other reason asked for, so that a fraction
-//           `budget` of those ticks asks (ties are spread by a credit of `budget` per tick).
+//           the last `budget_window` ticks that no other reason asked for: half the budget asks
+//           above its (1 - budget/2)-quantile, half as probes (one ask after 2/budget ticks
+//           without any), so a stable period asks at about `budget`.
 //  cba      Chernova & Veloso's Confidence-Based Autonomy: ask when max Bel < cba_confidence or
 //           when no demonstrated state lies within Hamming distance < cba_distance of s.
 //  thrifty  ThriftyDAgger's novelty gate: ask when the doubt 1 - max Bel exceeds its online
-//           (1 - budget)-quantile (no risk term: there is no task-success critic here).
+//           quantile, with the same window, split and probes (no risk term: no task critic here).
 //  never    never asks (the rule only logs its scores).
 // decide() and observe() allocate nothing: every table is sized at construction.
 #include <cstdint>
