@@ -446,3 +446,50 @@ def test_small_and_disconnected_networks():
     net.set_likelihood("die", [1, 0, 0])
     with pytest.raises(ValueError, match="probability zero"):
         net.belief("coin")
+
+
+@pytest.mark.parametrize("sensors", [900, 1024, 10_000])
+def test_batched_naive_bayes_with_thousands_of_sensors(sensors):
+    """The batch path rescales (and falls back to log space), so thousands of sensors give the
+    answer of an independent log-space computation instead of inf/NaN or 'probability zero'."""
+    rng = np.random.default_rng(sensors)
+    m = 3
+    prior = np.array([0.5, 0.3, 0.2])
+    cpts = [rng.dirichlet([0.5, 0.5], size=m) for _ in range(sensors)]  # (m, 2) rows sum to one
+    net = ra.BeliefNetwork.naive_bayes(prior, cpts)
+    names = [f"S{i + 1}" for i in range(sensors)]
+    states = rng.integers(0, 2, size=(20, sensors))
+    states[:, ::7] = -1  # some unobserved
+    bel = net.belief_batch("B", names, states)
+    # independent: sum of logs, then softmax
+    table = np.stack(cpts)  # (sensors, m, 2)
+    log_p = np.tile(np.log(prior), (len(states), 1))
+    for r, row in enumerate(states):
+        seen = row >= 0
+        log_p[r] += np.log(table[np.flatnonzero(seen), :, row[seen]]).sum(axis=0)
+    expected = np.exp(log_p - log_p.max(axis=1, keepdims=True))
+    expected /= expected.sum(axis=1, keepdims=True)
+    assert np.isfinite(bel).all()
+    np.testing.assert_allclose(bel.sum(axis=1), 1.0, rtol=1e-12)
+    # absolute 1e-15: a behavior whose product fell more than 1e-308 below the best one's on the
+    # way may come out 0 where the exact value is, say, 1e-165
+    np.testing.assert_allclose(bel, expected, rtol=1e-9, atol=1e-15)
+    if sensors <= 1024:  # the per-query path (evidence set one variable at a time) agrees too
+        for r in range(2):
+            net.clear_evidence()
+            for name, state in zip(names, states[r]):
+                if state >= 0:
+                    net.set_evidence(name, int(state))
+            np.testing.assert_allclose(net.belief("B"), bel[r], rtol=1e-9, atol=1e-15)
+
+
+def test_batched_naive_bayes_tiny_factors_fall_back_to_log_space():
+    """Single CPT entries of 1e-250: the product underflows between rescalings; the row is redone in
+    log space, and only evidence of probability zero is refused."""
+    cpts = [np.array([[1e-250, 1 - 1e-250], [2e-250, 1 - 2e-250]]) for _ in range(4)]
+    net = ra.BeliefNetwork.naive_bayes(np.array([0.5, 0.5]), cpts)
+    bel = net.belief_batch("B", ["S1", "S2", "S3", "S4"], np.zeros((1, 4), dtype=np.int64))
+    np.testing.assert_allclose(bel[0], [1 / 17, 16 / 17], rtol=1e-12)
+    zero = [np.array([[0.0, 1.0], [0.0, 1.0]])]
+    with pytest.raises(ValueError, match="probability zero"):
+        ra.BeliefNetwork.naive_bayes(np.array([0.5, 0.5]), zero).belief_batch("B", ["S1"], np.zeros((1, 1), dtype=np.int64))

@@ -1,5 +1,7 @@
 // Queries: one belief, and a batch of evidence rows for one pattern of observed variables.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -92,6 +94,27 @@ struct Failure {
   int column = -1;  // -1 with row >= 0: probability zero
 };
 
+// The row again in log space, for a product that underflowed between two rescalings (single
+// factors below 1e-208). False when the evidence really has probability zero.
+bool log_space_row(const NbRows& job, Eigen::Index r, int m, double* out) {
+  const std::int64_t* row = job.states + r * job.k;
+  double best = -std::numeric_limits<double>::infinity();
+  for (int b = 0; b < m; ++b) {
+    double log_p = std::log(job.base[b]);
+    for (int j = 0; j < job.k && log_p > -std::numeric_limits<double>::infinity(); ++j) {
+      if (row[j] == -1) continue;
+      log_p += std::log(job.buf[job.col_at[j] + row[j] * m + b]);
+    }
+    out[b] = log_p;
+    best = std::max(best, log_p);
+  }
+  if (!(best > -std::numeric_limits<double>::infinity())) return false;
+  double sum = 0.0;
+  for (int b = 0; b < m; ++b) sum += (out[b] = std::exp(out[b] - best));
+  for (int b = 0; b < m; ++b) out[b] /= sum;
+  return true;
+}
+
 template <int M>
 Failure naive_bayes_rows(const NbRows& job, int m_runtime) {
   const int m = M > 0 ? M : m_runtime;
@@ -109,11 +132,22 @@ Failure naive_bayes_rows(const NbRows& job, int m_runtime) {
         return Failure{r, j};
       }
       const double* col = job.buf + job.col_at[j] + s * m;
-      for (int b = 0; b < m; ++b) a[b] *= col[b];
+      double largest = 0.0;
+      for (int b = 0; b < m; ++b) {
+        a[b] *= col[b];
+        largest = std::max(largest, a[b]);
+      }
+      // Rescale long before the product underflows (thousands of sensors): Bel is normalised at
+      // the end, so a common factor changes nothing.
+      if (largest > 0.0 && largest < 1e-100) {
+        const double up = 1.0 / largest;
+        for (int b = 0; b < m; ++b) a[b] *= up;
+      }
     }
     double sum = 0.0;
     for (int b = 0; b < m; ++b) sum += a[b];
-    if (!(sum > 0.0)) return Failure{r, -1};
+    if (!(sum > 0.0) && !log_space_row(job, r, m, out)) return Failure{r, -1};
+    if (!(sum > 0.0)) continue;  // out holds the log-space answer
     const double inv = 1.0 / sum;
     for (int b = 0; b < m; ++b) out[b] = a[b] * inv;
   }
