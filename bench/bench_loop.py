@@ -1,6 +1,6 @@
 """Full control ticks (world + learning + inference + log) and realtime pacing (issue 7, items 4-5).
 
-Ticks: the policy_static scenario (avoid -> approach, 8 ray casts, 3 physics sub-steps, a policy
+Ticks: the policy_static_thesis scenario (avoid -> approach, 8 ray casts, 3 physics sub-steps, a policy
 learner with 9 evidence stores) run by rapidadapt-run, by ControlLoop.run from Python, and by the
 plain Python loop a user would write without our loop (same world, teacher and learner calls).
 Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick)."""
@@ -36,12 +36,12 @@ def run_exe(*args) -> dict:
 
 
 def exe_us_per_tick(seconds: float) -> float:
-    summary = run_exe("policy_static", "--duration", seconds)
+    summary = run_exe("policy_static_thesis", "--duration", seconds)
     return 1e6 * summary["wall_s"] / summary["executed_ticks"]
 
 
 def loop_us_per_tick(seconds: float) -> float:
-    loop = ra.scenario("policy_static", duration_s=seconds)
+    loop = ra.scenario("policy_static_thesis", duration_s=seconds)
     start = time.perf_counter()
     log = loop.run(seconds, progress=False)
     return 1e6 * (time.perf_counter() - start) / log["time"].size
@@ -76,7 +76,7 @@ def tick_rows(quick: bool) -> list[dict]:
         plain.append(plain_python_us_per_tick(seconds / 10))  # ~100x slower: fewer ticks per block
     ratios = sorted(p / e for p, e in zip(plain, exe))
     exe_median = sorted(exe)[len(exe) // 2]
-    name = "full control tick, policy_static (world + learning + inference + log)"
+    name = "full control tick, policy_static_thesis (world + learning + inference + log)"
     return [
         row(name, "rapidadapt-run (C++)", "us", exe, ratio_to_ours=1.0, target="<= 5 us (>= 200,000 ticks/s)",
             meets_target=exe_median <= 5.0, note=f"{1e6 / exe_median:,.0f} ticks/s"),

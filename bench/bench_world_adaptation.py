@@ -26,7 +26,7 @@ from rapidadapt.experiments import runs  # noqa: E402
 
 OURS = "significance"
 ADWIN = "ADWIN-reset naive Bayes"
-SCENARIOS = {"preference-corridor": "preference_corridor", "policy-static": "policy_static"}
+SCENARIOS = {"preference-corridor": "preference_corridor", "policy-static": "policy_static_thesis"}
 TEACHERS = {"clean teacher": 0.0, "5 % noisy teacher": 0.05}
 TARGET_ADAPTATION_S = 0.6
 

@@ -15,6 +15,7 @@
 #include "rapidadapt/learning/measures.hpp"
 #include "rapidadapt/learning/policy_learner.hpp"
 #include "rapidadapt/learning/preference_learner.hpp"
+#include "rapidadapt/learning/state_learner.hpp"
 
 namespace py = pybind11;
 
@@ -247,6 +248,8 @@ py::dict policy_trace(const PolicyTrace& t) {
   return d;
 }
 
+void bind_state_learner(py::module_& m);
+
 void bind_policy(py::module_& m) {
   py::class_<PolicyVerdict>(m, "PolicyVerdict", "Verdicts of one observation: the prior store's and each sensor's.")
       .def_readonly("prior", &PolicyVerdict::prior)
@@ -301,6 +304,110 @@ void bind_policy(py::module_& m) {
       .def("__repr__", [](const PolicyLearner& l) {
         return "PolicyLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
                ", rule=" + describe(l.rule()) + ")";
+      });
+  bind_state_learner(m);
+}
+
+void bind_state_learner(py::module_& m) {
+  py::class_<StateLearnerConfig>(m, "StateLearnerConfig",
+                                 "Sizes of a StateLearner: capacity (states held at most), change_states (distinct "
+                                 "contradicted states that declare a policy change) within change_window observations.")
+      .def(py::init([](int capacity, int change_states, int change_window) {
+             StateLearnerConfig c{capacity, change_states, change_window};
+             c.validate();
+             return c;
+           }),
+           py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200)
+      .def_readonly("capacity", &StateLearnerConfig::capacity)
+      .def_readonly("change_states", &StateLearnerConfig::change_states)
+      .def_readonly("change_window", &StateLearnerConfig::change_window)
+      .def("__repr__", [](const StateLearnerConfig& c) {
+        return "StateLearnerConfig(capacity=" + std::to_string(c.capacity) + ", change_states=" + std::to_string(c.change_states) +
+               ", change_window=" + std::to_string(c.change_window) + ")";
+      });
+
+  auto states_of = [](const StateLearner& l, const py::handle& states) {
+    Eigen::VectorXi s = int_vector(states, "states");
+    if (s.size() != l.sensors()) {
+      throw py::value_error("states must have shape (" + std::to_string(l.sensors()) + ",), one state per sensor; got (" +
+                            std::to_string(s.size()) + ",)");
+    }
+    return s;
+  };
+  py::class_<StateLearner, Learner>(
+      m, "StateLearner",
+      "The state-keyed policy learner (design.md §4.11): one evidence store per visited discretized state, change "
+      "detection (contradicted labels in change_states distinct states within change_window observations) that cuts "
+      "every store to its newest datum, and a nearest-state generalizer over the states taught since the last change.")
+      .def(py::init<int, std::vector<int>, KeepingRule, StateLearnerConfig>(), py::arg("m"), py::arg("sensor_states"),
+           py::arg("rule") = KeepingRule{SignificanceConfig{}}, py::arg("config") = StateLearnerConfig{})
+      .def("observe", [states_of](StateLearner& l, const py::handle& states, int b) { return l.observe(states_of(l, states).data(), b); },
+           py::arg("states"), py::arg("b"), "Offer one demonstration (s, b); returns the verdicts (every sensor: the state's store).")
+      .def("observe_batch",
+           [](StateLearner& l, const py::handle& states, const py::handle& b) {
+             const RowMatrixXi s = int_matrix(states, "states");
+             const Eigen::VectorXi bs = int_vector(b, "b");
+             if (s.cols() != l.sensors() || s.rows() != bs.size())
+               throw py::value_error("observe_batch needs states (N, " + std::to_string(l.sensors()) + ") and b (N,)");
+             for (Eigen::Index r = 0; r < s.rows(); ++r) l.check_states(s.row(r).data());
+             RowMatrixXd post(s.rows(), l.behaviors());
+             Eigen::VectorXd stored(s.rows());
+             Eigen::Array<bool, Eigen::Dynamic, 1> kept(s.rows());
+             for (Eigen::Index r = 0; r < s.rows(); ++r) {
+               kept[r] = l.observe(s.row(r).data(), bs[r]).sensors.at(0).kept;
+               l.posterior(s.row(r).data(), post.row(r).data());
+               stored[r] = l.stored();
+             }
+             py::dict d;
+             d["kept"] = kept;
+             d["posterior"] = post;
+             d["stored"] = stored;
+             return d;
+           },
+           py::arg("states"), py::arg("b"), "Observe a sequence; returns arrays kept (N,), posterior (N, m), stored (N,).")
+      .def("prior", [](const StateLearner& l) { return Eigen::VectorXd(l.prior()); }, "P(B) of all demonstrations (the behavior store).")
+      .def("posterior",
+           [states_of](const StateLearner& l, const py::handle& states) {
+             Eigen::VectorXd out(l.behaviors());
+             l.posterior(states_of(l, states).data(), out.data());
+             return out;
+           },
+           py::arg("states"), "Bel(B | s): the state's store if fresh, else the nearest fresh states' vote, else stale, else uniform.")
+      .def("posterior_batch",
+           [](const StateLearner& l, const py::handle& states) {
+             const RowMatrixXi s = int_matrix(states, "states");
+             if (s.cols() != l.sensors()) throw py::value_error("posterior_batch needs states (N, " + std::to_string(l.sensors()) + ")");
+             RowMatrixXd out(s.rows(), l.behaviors());
+             for (Eigen::Index r = 0; r < s.rows(); ++r) l.posterior(s.row(r).data(), out.row(r).data());
+             return out;
+           },
+           py::arg("states"))
+      .def("act", [states_of](const StateLearner& l, const py::handle& states) { return l.act(states_of(l, states).data()); },
+           py::arg("states"), "argmax Bel(B | s), the lowest index on ties.")
+      .def("label", [states_of](const StateLearner& l, const py::handle& s) { return l.label(states_of(l, s).data()); },
+           py::arg("states"), "The label held for s (-1: no slot).")
+      .def("is_fresh", [states_of](const StateLearner& l, const py::handle& s) { return l.is_fresh(states_of(l, s).data()); },
+           py::arg("states"), "True if s was taught since the last declared change.")
+      .def("source", [states_of](const StateLearner& l, const py::handle& s) { return l.source(states_of(l, s).data()); },
+           py::arg("states"), "How posterior(s) answers: 0 fresh slot, 1 generalizer, 2 stale slot, 3 uniform.")
+      .def("key", [states_of](const StateLearner& l, const py::handle& s) { return l.key(states_of(l, s).data()); },
+           py::arg("states"), "The mixed-radix index of s (sensor 0 most significant).")
+      .def_property_readonly("states_held", &StateLearner::states_held, "Slots in use.")
+      .def_property_readonly("fresh_states", &StateLearner::fresh_states, "Slots taught since the last declared change.")
+      .def_property_readonly("epoch", &StateLearner::epoch, "Declared changes so far (the current epoch).")
+      .def_property_readonly("observations", &StateLearner::observations)
+      .def_property_readonly("changes", &StateLearner::changes, "Observation counts at which changes were declared (last 64).")
+      .def_property_readonly("config", &StateLearner::config)
+      .def_property_readonly("stored", &StateLearner::stored, "Data kept by all state stores.")
+      .def_property_readonly("behaviors", &StateLearner::behaviors)
+      .def_property_readonly("sensors", &StateLearner::sensors)
+      .def_property_readonly("sensor_states", &StateLearner::sensor_states)
+      .def_property_readonly("rule", &StateLearner::rule)
+      .def(py::pickle([](const StateLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<StateLearner>))
+      .def("__repr__", [](const StateLearner& l) {
+        return "StateLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
+               ", rule=" + describe(l.rule()) + ", states_held=" + std::to_string(l.states_held()) +
+               ", epoch=" + std::to_string(l.epoch()) + ")";
       });
 }
 

@@ -366,7 +366,17 @@ void bind_teachers(py::module_& m) {
       .def_static("act", [](const py::object& policy, const World& w, double near, double cone) {
                     return PolicyTeacher::act(policy_of(policy), w, near, cone);
                   }, "policy"_a, "world"_a, "near"_a = 1.0, "front_cone_deg"_a = 20.0)
-      .def_property_readonly("near", &PolicyTeacher::near);
+      .def_property_readonly("near", &PolicyTeacher::near)
+      .def_property("policies", [](const PolicyTeacher& t) { return std::string(policy_set_name(t.policies())); },
+                    [](PolicyTeacher& t, const std::string& name) { t.set_policies(policy_set_from_name(name)); },
+                    "'near' (the thesis' pair over ranges below near) or 'levels' (design.md §6.3: over >= 3 levels of the "
+                    "8 thesis sensors).")
+      .def_static("act_levels", [](const py::object& policy, const py::handle& states) {
+                    const std::vector<int> s = states.cast<std::vector<int>>();
+                    if (s.size() != 8) throw py::value_error("act_levels needs the 8 sensor states of the thesis' sensors");
+                    return PolicyTeacher::act_levels(policy_of(policy), s.data());
+                  }, "policy"_a, "states"_a,
+                  "The 'levels' policy's behavior for a discretized state (0 near, 1 mid, 2+ far), sensors +90 .. -90 deg.");
 
   py::class_<FunctionTeacher, Teacher>(m, "FunctionTeacher", "A Python function f(t, world) -> int | None as teacher.")
       .def(py::init([](py::function f, std::uint64_t seed) { return FunctionTeacher(python_function(std::move(f)), seed); }),

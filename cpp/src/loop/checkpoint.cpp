@@ -1,4 +1,5 @@
 #include "rapidadapt/loop/checkpoint.hpp"
+#include "rapidadapt/learning/state_learner.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -81,7 +82,8 @@ std::unique_ptr<Learner> learner_from_checkpoint(const std::string& text, const 
   try {
     if (type == "PreferenceLearner") return std::make_unique<PreferenceLearner>(PreferenceLearner::from_checkpoint_payload(payload));
     if (type == "PolicyLearner") return std::make_unique<PolicyLearner>(PolicyLearner::from_checkpoint_payload(payload));
-    throw CheckpointError(origin + " holds a '" + type + "'; known types are PreferenceLearner, PolicyLearner");
+    if (type == "StateLearner") return std::make_unique<StateLearner>(StateLearner::from_checkpoint_payload(payload));
+    throw CheckpointError(origin + " holds a '" + type + "'; known types are PreferenceLearner, PolicyLearner, StateLearner");
   } catch (const json::exception& e) {
     throw CheckpointError(origin + ": the checkpoint payload is not a valid model document (" + e.what() + ")");
   } catch (const std::invalid_argument& e) {

@@ -3,6 +3,7 @@
 #include "rapidadapt/learning/policy_learner.hpp"
 #include "rapidadapt/learning/preference_learner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rapidadapt/common/rng.hpp"
 #include "rapidadapt/world/arena.hpp"
 #include "learning/rule_json.hpp"
 
@@ -19,19 +21,33 @@ namespace {
 
 using nlohmann::json;
 
-// The built-in scenarios of the thesis' experiments. Simulated robots may run faster than the
+// The built-in scenarios of the thesis' experiments. policy_static / policy_dynamic are the policy
+// experiments of design.md §5.3/§6.3 (levels policies, state learner, 60 s of autonomy after the
+// teaching); policy_*_thesis are the thesis' setting as first built (near/far policies, the
+// per-proposition PolicyLearner), kept for the comparison. Simulated robots may run faster than the
 // PeopleBot (DESIGN 5); the virtual ones use 0.3 m/s and 45 deg/s so a trial takes tens of
 // seconds; preference_peoplebot is the real robot's 3.6.2 setting (5 Hz, 90 mm/s, 15 deg/s).
 const std::map<std::string, const char*>& builtin_texts() {
   static const std::map<std::string, const char*> texts = {
-      {"policy_static", R"({"name": "policy_static", "arena": "static_obstacle", "duration_s": 120,
+      {"policy_static_thesis", R"({"name": "policy_static_thesis", "arena": "static_obstacle", "duration_s": 120,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "policy", "schedule": [[0, "avoid"], [1200, "approach"]]},
           "learner": {"kind": "policy"}})"},
-      {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 180,
+      {"policy_dynamic_thesis", R"({"name": "policy_dynamic_thesis", "arena": "dynamic_obstacles", "duration_s": 180,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "policy", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]]},
           "learner": {"kind": "policy"}})"},
+      {"policy_static", R"({"name": "policy_static", "arena": "static_obstacle_6m", "duration_s": 180,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
+          "start": "random", "start_clearance": 1.0,
+          "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"]], "duty": [180, 120]},
+          "learner": {"kind": "state"}})"},
+      {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 240,
+          "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
+          "start": "random", "start_clearance": 1.0,
+          "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]],
+                      "duty": [240, 180]},
+          "learner": {"kind": "state"}})"},
       {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]], "teaches": "junctions"},
@@ -51,7 +67,7 @@ const std::map<std::string, const char*>& builtin_texts() {
 Policy policy_of(const json& v) { return policy_from_name(v.get<std::string>()); }
 
 TeacherSpec parse_teacher(const json& j) {
-  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate"}, "teacher");
+  check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate", "policies"}, "teacher");
   TeacherSpec t;
   t.kind = j.value("kind", t.kind);
   if (t.kind != "policy" && t.kind != "preference") {
@@ -84,11 +100,16 @@ TeacherSpec parse_teacher(const json& j) {
     t.duty_on = d.at(1).get<double>();
   }
   t.error_rate = j.value("error_rate", t.error_rate);
+  if (j.contains("policies")) {
+    if (t.kind != "policy") throw std::invalid_argument("teacher.policies applies to a policy teacher only");
+    t.policies = policy_set_from_name(j.at("policies").get<std::string>());
+  }
   return t;
 }
 
 ScenarioSpec parse_spec(const json& j) {
-  check_keys(j, {"name", "arena", "seed", "rate_hz", "duration_s", "pacing", "overrun", "robot", "sensors", "teacher", "learner"},
+  check_keys(j, {"name", "arena", "seed", "rate_hz", "duration_s", "pacing", "overrun", "robot", "sensors", "teacher", "learner",
+                 "start", "start_clearance"},
              "scenario");
   ScenarioSpec s;
   s.name = j.value("name", std::string("scenario"));
@@ -118,13 +139,30 @@ ScenarioSpec parse_spec(const json& j) {
   if (j.contains("teacher")) s.teacher = parse_teacher(j.at("teacher"));
   if (j.contains("learner")) {
     const json& l = j.at("learner");
-    check_keys(l, {"kind", "behaviors", "rule"}, "learner");
+    check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window"}, "learner");
     s.learner = l.value("kind", s.learner);
-    if (s.learner != "policy" && s.learner != "preference") {
-      throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'preference'");
+    if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
+      throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
     }
     s.behaviors = l.value("behaviors", s.behaviors);
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
+    for (const char* key : {"capacity", "change_states", "change_window"}) {
+      if (l.contains(key) && s.learner != "state") {
+        throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
+      }
+    }
+    s.state.capacity = l.value("capacity", s.state.capacity);
+    s.state.change_states = l.value("change_states", s.state.change_states);
+    s.state.change_window = l.value("change_window", s.state.change_window);
+    s.state.validate();
+  }
+  s.start = j.value("start", s.start);
+  if (s.start != "arena" && s.start != "random") {
+    throw std::invalid_argument("start '" + s.start + "' is unknown: allowed are 'arena', 'random'");
+  }
+  s.start_clearance = j.value("start_clearance", s.start_clearance);
+  if (!(s.start_clearance >= 0.0 && std::isfinite(s.start_clearance))) {
+    throw std::invalid_argument("start_clearance must be finite and >= 0 metres");
   }
   LoopConfig{s.rate_hz, s.pacing, s.overrun, 1}.validate();
   return s;
@@ -153,6 +191,16 @@ std::string ScenarioSpec::to_json() const {
                    {"error_rate", teacher.error_rate}}},
       {"learner", {{"kind", learner}, {"behaviors", behaviors}, {"rule", rule_to_json(rule)}}}};
   if (teacher.kind == "preference") j["teacher"]["teaches"] = to_string(teacher.teaches);
+  if (teacher.policies != PolicySet::near) j["teacher"]["policies"] = policy_set_name(teacher.policies);
+  if (learner == "state") {
+    j["learner"]["capacity"] = state.capacity;
+    j["learner"]["change_states"] = state.change_states;
+    j["learner"]["change_window"] = state.change_window;
+  }
+  if (start != "arena") {
+    j["start"] = start;
+    j["start_clearance"] = start_clearance;
+  }
   return j.dump(1);
 }
 
@@ -204,11 +252,41 @@ ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverri
   return spec;
 }
 
+Pose random_start(const Arena& arena, std::uint64_t seed, double clearance) {
+  Rng rng(mix_seed(seed, 0x5374617274ULL));  // "Start": independent of the world's own streams
+  const double x0 = arena.xmin + clearance, x1 = arena.xmax - clearance;
+  const double y0 = arena.ymin + clearance, y1 = arena.ymax - clearance;
+  if (!(x1 > x0 && y1 > y0)) {
+    throw std::invalid_argument("start 'random': the arena is too small for start_clearance " + std::to_string(clearance) + " m");
+  }
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    const double x = x0 + (x1 - x0) * rng.uniform(), y = y0 + (y1 - y0) * rng.uniform();
+    const double heading = (2.0 * rng.uniform() - 1.0) * kPi;
+    bool clear = true;
+    for (const Obstacle& o : arena.obstacles) {  // distance to the obstacle's bounding box
+      double lx = 1e300, ly = 1e300, hx = -1e300, hy = -1e300;
+      for (const Point& p : o.outline) lx = std::min(lx, p.x), ly = std::min(ly, p.y), hx = std::max(hx, p.x), hy = std::max(hy, p.y);
+      const double dx = std::max({lx - x, 0.0, x - hx}), dy = std::max({ly - y, 0.0, y - hy});
+      clear = clear && std::hypot(dx, dy) >= clearance;
+    }
+    for (const WandererSpec& w : arena.wanderers) {
+      clear = clear && std::hypot(w.position.x - x, w.position.y - y) >= clearance + w.radius;
+    }
+    if (clear) return Pose{x, y, heading};
+  }
+  throw std::invalid_argument("start 'random': no pose in the arena keeps start_clearance " + std::to_string(clearance) + " m");
+}
+
 Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
-  world_ = std::make_unique<World>(find_arena(spec_.arena), spec_.world, spec_.seed);
+  Arena arena = find_arena(spec_.arena);
+  if (spec_.start == "random") arena.start = random_start(arena, spec_.seed, spec_.start_clearance);
+  world_ = std::make_unique<World>(std::move(arena), spec_.world, spec_.seed);
   const TeacherSpec& t = spec_.teacher;
   if (t.kind == "policy") {
-    teacher_ = std::make_unique<PolicyTeacher>(t.policy_schedule, t.near, 20.0, spec_.seed);
+    auto teacher = std::make_unique<PolicyTeacher>(t.policy_schedule, t.near, 20.0, spec_.seed);
+    if (t.policies == PolicySet::levels) PolicyTeacher::check_levels(*world_);
+    teacher->set_policies(t.policies);
+    teacher_ = std::move(teacher);
   } else {
     teacher_ = std::make_unique<PreferenceTeacher>(t.preference_schedule, t.episode_timeout, spec_.seed, t.teaches);
   }
@@ -217,6 +295,9 @@ Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   if (spec_.learner == "policy") {
     learner_ = std::make_unique<PolicyLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
                                                spec_.rule);
+  } else if (spec_.learner == "state") {
+    learner_ = std::make_unique<StateLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
+                                              spec_.rule, spec_.state);
   } else {
     learner_ = std::make_unique<PreferenceLearner>(spec_.behaviors, spec_.rule);
   }

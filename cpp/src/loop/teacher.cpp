@@ -214,15 +214,103 @@ int PolicyTeacher::act(Policy policy, const World& world, double near, double fr
   return side > 0 ? World::kLeft : side < 0 ? World::kRight : World::kForward;  // tie: the target is straight ahead
 }
 
+namespace {
+
+// Sensor indices of the levels pair: 0..7 = +90, +50, +30, +10, -10, -30, -50, -90 deg.
+constexpr int kLevelAngles[8] = {90, 50, 30, 10, -10, -30, -50, -90};
+constexpr int kFront[4] = {2, 3, 4, 5};        // +-30, +-10
+constexpr int kWide[6] = {1, 2, 3, 4, 5, 6};   // +-50 .. +-30 .. +-10
+constexpr int kCentre[2] = {3, 4};             // +-10
+
+// heavier_side over the sensors idx whose level is <= level: +1 left, -1 right, 0 balanced (the
+// side whose most frontal such sensor is closer to straight ahead, then the side with more).
+template <int N>
+int side_of(const int* s, const int (&idx)[N], int level) {
+  int left_front = 1000, right_front = 1000, left_count = 0, right_count = 0;
+  for (int i : idx) {
+    if (s[i] > level) continue;
+    const int a = kLevelAngles[i];
+    if (a > 0) left_front = std::min(left_front, a), ++left_count;
+    else right_front = std::min(right_front, -a), ++right_count;
+  }
+  if (left_front != right_front) return left_front < right_front ? 1 : -1;
+  if (left_count != right_count) return left_count > right_count ? 1 : -1;
+  return 0;
+}
+
+template <int N>
+int count_at_most(const int* s, const int (&idx)[N], int level) {
+  int n = 0;
+  for (int i : idx) n += s[i] <= level;
+  return n;
+}
+
+}  // namespace
+
+int PolicyTeacher::act_levels(Policy policy, const int* s) {
+  auto near = [s](int i) { return s[i] == 0; };
+  auto seen = [s](int i) { return s[i] <= 1; };
+  const int L = World::kLeft, R = World::kRight, F = World::kForward;
+  if (policy == Policy::avoid) {
+    // 1. anything near within +-50 deg: turn away from the heavier side (balanced: right);
+    // 2. anything seen straight ahead (+-10 deg): turn away from it; 3. else forward.
+    if (count_at_most(s, kWide, 0) > 0) return side_of(s, kWide, 0) < 0 ? L : R;
+    if (count_at_most(s, kCentre, 1) > 0) return side_of(s, kCentre, 1) < 0 ? L : R;
+    return F;
+  }
+  // approach, first match wins:
+  // 1. near in front (+-30, +-10): turn away, never push (this is what makes it orbit);
+  if (count_at_most(s, kFront, 0) > 0) return side_of(s, kFront, 0) > 0 ? R : L;
+  // 2. a wall along a side (+90, +50, +30 all seen, or the right mirror): leave it;
+  const bool long_left = seen(0) && seen(1) && seen(2), long_right = seen(5) && seen(6) && seen(7);
+  if (long_right && !long_left) return L;
+  if (long_left && !long_right) return R;
+  if (long_left && long_right) return L;
+  // 3. passing the end of something close beside: curve around it (the orbit);
+  if (near(7) && !near(6)) return R;
+  if (near(0) && !near(1)) return L;
+  // 4. alongside it: follow it;
+  if (near(1) || near(6)) return F;
+  // 5. a wide thing ahead (>= 3 of the six sensors within +-50 deg see it): a wall, turn away;
+  if (count_at_most(s, kWide, 1) >= 3) return side_of(s, kWide, 1) < 0 ? L : R;
+  // 6. a compact thing straight ahead: go to it; 7. on one front side only: turn to it;
+  if (seen(3) || seen(4)) return F;
+  if (seen(2) != seen(5)) return seen(2) ? L : R;
+  if (seen(1) != seen(6)) return seen(1) ? L : R;
+  // 8. nothing in range: cruise.
+  return F;
+}
+
+void PolicyTeacher::check_levels(const World& world) {
+  if (world.sensor_count() != 8) {
+    throw std::invalid_argument("teacher.policies 'levels' needs the 8 thesis sensors; the world has " +
+                                std::to_string(world.sensor_count()));
+  }
+  for (std::size_t i = 0; i < 8; ++i) {
+    if (std::lround(world.config().sensors.mounts[i].angle_deg) != kLevelAngles[i]) {
+      throw std::invalid_argument("teacher.policies 'levels' needs the sensors at +90, +50, +30, +10, -10, -30, -50, -90 deg");
+    }
+    if (world.discretizer().cardinality(i) < 3) {
+      throw std::invalid_argument("teacher.policies 'levels' needs at least 3 states per sensor (near, mid, far): give "
+                                  "sensors.thresholds two values, e.g. [1.0, 2.5]");
+    }
+  }
+}
+
+int PolicyTeacher::act_now(Policy p, const World& world) const {
+  if (set_ == PolicySet::levels) return act_levels(p, world.states().data());
+  return act(p, world, near_, front_cone_deg_);
+}
+
 std::optional<int> PolicyTeacher::decide(double /*t*/, const World& world) {
-  return act(policy(steps() - 1), world, near_, front_cone_deg_);
+  return act_now(policy(steps() - 1), world);
 }
 
 int PolicyTeacher::alternative(double /*t*/, const World& world) {
   const std::int64_t step = steps() - 1;
   const Policy now = policy(step);
   for (auto it = schedule_.rbegin(); it != schedule_.rend(); ++it) {  // the last different policy before now
-    if (it->first <= step && it->second != now) return act(it->second, world, near_, front_cone_deg_);
+    if (it->first <= step && it->second != now) return act_now(it->second, world);
   }
   return -1;
 }
@@ -251,5 +339,13 @@ Policy policy_from_name(const std::string& name) {
 }
 
 const char* policy_name(Policy p) { return p == Policy::avoid ? "avoid" : "approach"; }
+
+PolicySet policy_set_from_name(const std::string& name) {
+  if (name == "near") return PolicySet::near;
+  if (name == "levels") return PolicySet::levels;
+  throw std::invalid_argument("unknown teacher policies '" + name + "'; allowed: near, levels");
+}
+
+const char* policy_set_name(PolicySet p) { return p == PolicySet::near ? "near" : "levels"; }
 
 }  // namespace rapidadapt

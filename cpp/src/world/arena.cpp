@@ -288,7 +288,7 @@ Arena load_arena(const std::string& path) {
 
 const std::vector<std::string>& builtin_arena_names() {
   static const std::vector<std::string> names{"t_junction", "corridor", "peoplebot_corridor",
-                                              "static_obstacle", "dynamic_obstacles"};
+                                              "static_obstacle", "dynamic_obstacles", "static_obstacle_6m"};
   return names;
 }
 

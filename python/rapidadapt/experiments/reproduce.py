@@ -394,14 +394,65 @@ def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) 
                    f"{', '.join(_rapid(s.rapidness) for s in r.switches)} (thesis: 0.66)")
 
 
+def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Section:
+    """The policy experiment of design.md §9.3 over five seeds (policy.py), with the old design's
+    section (the thesis' near/far policies and the per-proposition learner) beside it."""
+    from . import policy
+
+    dynamic = "dynamic" in builtin
+    res = policy.experiment(builtin, ctx.out, short=ctx.short)
+    rows = []
+    for crit, figure, met in policy.done_when(res, dynamic):
+        rows.append(Row(f"done-when: {crit}", figure, "—", "met" if met else "NOT met"))
+    for learner, label in policy.LEARNERS.items():
+        s = res["learners"][learner]["summary"]
+        for k, p in enumerate(s["periods"]):
+            name = f"{label}, period {k + 1} ({p['policy']})"
+            if k > 0:
+                rows.append(Row(f"{name}: adaptation (5 seeds, median [min, max])",
+                                policy.fmt_range(p["adaptation_s"]["per_seed"], " s") + f", adapted on {p['adapted_on']}/5",
+                                "a few trials" if k == 1 else "—", "first informative tick from which every later window of "
+                                "20 agrees ≥ 95 %"))
+            rows.append(Row(f"{name}: agreement, last third", policy.fmt_range(p["last_third_agreement"]["per_seed"], pct=True),
+                            "—", ""))
+            if learner == "state":
+                rows.append(Row(f"teacher's run, period {k + 1} ({p['policy']}): moving / informative states / top state",
+                                f"{policy.fmt_range(p['moving']['per_seed'], pct=True)} / "
+                                f"{policy.fmt_range(p['informative_states']['per_seed'], digits=0)} / "
+                                f"{policy.fmt_range(p['top_state_share']['per_seed'], pct=True)}",
+                                "—", "issue 12 item 1: ≥ 90 %, ≥ 10, ≤ 40 %"))
+        a = s["autonomy"]
+        if a:
+            task = (f"collisions/min {policy.fmt_range(a['collisions_per_min']['per_seed'], digits=1)}" if a["policy"] == "avoid"
+                    else f"within 1 m of an obstacle {policy.fmt_range(a['within_1m']['per_seed'], pct=True)}")
+            rows.append(Row(f"{label}, autonomy ({a['policy']}, 60 s after the handover): own actions = policy, "
+                            "informative ticks", policy.fmt_range(a["agreement"]["per_seed"], pct=True) + "; " + task,
+                            "follows the new policy", ""))
+    rows += [Row(f"old design: {r.measure}", r.ours, r.thesis, r.note) for r in old.rows]
+    figures = {"levels": {k: v for k, v in res.items() if k != "files"}, "old_design": old.figures}
+    files = [Path(f) for f in res["files"]] + old.files
+    text = (f"New design (design.md §5.3, §6.3, §4.11): `{builtin}`, the `levels` avoid / approach pair over near (< 1 m), "
+            "mid (< 2.5 m) and far, turns as arcs (0.15 m/s), a start pose drawn per seed, 60 s per policy, then 60 s "
+            "of autonomy; 5 seeds, median [min, max], every figure from the written logs (policy.py). "
+            "Beside it the old design (the thesis' near/far policies, the per-proposition PolicyLearner): "
+            f"`{builtin}_thesis`, seed {ctx.seed}. " + old.text)
+    st = res["learners"]["state"]["summary"]
+    adapt = [policy.fmt_range(p["adaptation_s"]["per_seed"], " s") for p in st["periods"][1:]]
+    head = (f"{builtin.replace('_', '-')}: StateLearner adaptation {', '.join(adapt)}; autonomy "
+            f"{policy.fmt_range(st['autonomy']['agreement']['per_seed'], pct=True) if st['autonomy'] else '-'} (5 seeds)")
+    return Section(builtin.replace("_", "-"), title, rows, figures, files, text, head)
+
+
 def policy_static(ctx: Context) -> Section:
-    return _policy_target(ctx, "policy_static", "static obstacle", "Avoid → approach, static obstacle (4.5, Figs. 4.6–4.10)",
-                          "policy_static")
+    old = _policy_target(ctx, "policy_static_thesis", "static obstacle", "Avoid → approach, static obstacle (4.5, Figs. 4.6–4.10)",
+                         "policy_static_thesis")
+    return _policy_levels(ctx, "policy_static", "Avoid → approach, static obstacle (4.5, Figs. 4.6–4.10)", old)
 
 
 def policy_dynamic(ctx: Context) -> Section:
-    return _policy_target(ctx, "policy_dynamic", "dynamic obstacles",
-                          "Avoid → approach → avoid among wandering robots (4.5, Fig. 4.11)", "policy_dynamic")
+    old = _policy_target(ctx, "policy_dynamic_thesis", "dynamic obstacles",
+                         "Avoid → approach → avoid among wandering robots (4.5, Fig. 4.11)", "policy_dynamic_thesis")
+    return _policy_levels(ctx, "policy_dynamic", "Avoid → approach → avoid among wandering robots (4.5, Fig. 4.11)", old)
 
 
 # ---------------------------------------------------------------- baselines

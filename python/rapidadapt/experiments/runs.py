@@ -244,8 +244,8 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
     loop, learner = scenario.loop, scenario.learner
     rate = float(spec["rate_hz"])
     ticks = int(round(float(spec["duration_s"]) * rate))
-    policy = spec["learner"]["kind"] == "policy"
-    if not policy:
+    per_proposition = spec["learner"]["kind"] == "policy"  # CPTs and proposition stores to sample
+    if spec["learner"]["kind"] == "preference":
         log = loop.run(ticks / rate, progress=progress)
         kept, counts = preference_counts(spec, log)
         return RunResult(dict(spec), log, kept, counts, measure(spec, log, kept), learner)
@@ -262,8 +262,9 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
         kept[done:done + step] = learner.stored  # known at chunk ends: the learner reports the present only
         done += step
         times.append(done / rate)
-        cpts.append([learner.cpt(i) for i in range(learner.sensors)])
-        counts.append([[learner.store(i, d).counts() for d in range(states[i])] for i in range(learner.sensors)])
+        if per_proposition:
+            cpts.append([learner.cpt(i) for i in range(learner.sensors)])
+            counts.append([[learner.store(i, d).counts() for d in range(states[i])] for i in range(learner.sensors)])
     log = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]} if parts else loop.run_ticks(0)
     return RunResult(dict(spec), log, kept, None, measure(spec, log, kept), learner,
                      np.asarray(times), np.asarray(cpts) if cpts else None, np.asarray(counts) if counts else None)

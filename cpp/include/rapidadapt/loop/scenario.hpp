@@ -12,12 +12,20 @@
 //                "duty": [period_s, on_s], "error_rate": 0 }
 //           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600,
 //                "teaches": "route" | "junctions" | "stated", ... },
-//   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } } }
+//   "learner": { "kind": "policy" | "state" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... },
+//                "capacity": 1024, "change_states": 2, "change_window": 200 (the last three: "state" only) },
+//   "start": "arena" | "random", "start_clearance": 1.0 }
+// teacher.policies ("near" | "levels", policy teachers only) picks the policy pair (teacher.hpp).
+// "start": "random" draws the robot's start pose from the seed: uniform over the arena's bounds
+// inset by start_clearance metres, at least that far from every obstacle and wanderer start, with
+// a uniform heading. Fields at their defaults are left out of to_json(), so older scenarios
+// serialise as before.
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "rapidadapt/learning/state_learner.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 
 namespace rapidadapt {
@@ -31,6 +39,7 @@ struct TeacherSpec {
   PreferenceTeaching teaches = PreferenceTeaching::route;
   double duty_period = 0.0, duty_on = 0.0;
   double error_rate = 0.0;
+  PolicySet policies = PolicySet::near;
 };
 
 struct ScenarioSpec {
@@ -43,9 +52,12 @@ struct ScenarioSpec {
   Overrun overrun = Overrun::skip;
   WorldConfig world;
   TeacherSpec teacher;
-  std::string learner = "policy";  // "policy" | "preference"
+  std::string learner = "policy";  // "policy" | "state" | "preference"
   int behaviors = 3;
   KeepingRule rule = SignificanceConfig{};
+  StateLearnerConfig state;        // learner "state" only
+  std::string start = "arena";     // "arena" | "random"
+  double start_clearance = 1.0;    // m, for start "random"
 
   std::int64_t ticks() const;  // duration_s * rate_hz, rounded
   std::string to_json() const;
@@ -67,6 +79,9 @@ struct ScenarioOverrides {
 };
 // find_scenario, then the overrides; throws std::invalid_argument when the result cannot run.
 ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& overrides);
+// The start pose of "start": "random" for this arena and seed (throws std::invalid_argument when
+// no pose keeps the clearance).
+Pose random_start(const Arena& arena, std::uint64_t seed, double clearance);
 
 class Scenario {
  public:

@@ -130,6 +130,18 @@ class PreferenceTeacher : public Teacher {
 // steps counted in calls of command() (thesis: avoid, then approach after 200 steps).
 enum class Policy { avoid, approach };
 
+// Which pair of policies the teacher follows (scenario: teacher.policies).
+//  near    the thesis' pair above, over which ranges read below `near` (the default);
+//  levels  the pair of design.md §6.3 over the 8 thesis sensors (+90, +50, +30, +10, -10, -30,
+//          -50, -90 deg) discretized into at least 3 levels: level 0 "near", level <= 1 "seen",
+//          higher "far". avoid keeps clear of everything; approach goes to a compact thing (a box
+//          or a wandering robot: at most 2 of the six sensors within +-50 deg see it), follows or
+//          orbits it once near and turns away from wide things (walls) and from anything close in
+//          front, so that it never pins itself. Both are functions of the discretized state only.
+enum class PolicySet { near, levels };
+PolicySet policy_set_from_name(const std::string& name);  // "near" | "levels"
+const char* policy_set_name(PolicySet p);
+
 class PolicyTeacher : public Teacher {
  public:
   using Schedule = std::vector<std::pair<std::int64_t, Policy>>;
@@ -138,16 +150,25 @@ class PolicyTeacher : public Teacher {
 
   Policy policy(std::int64_t step) const;
   static int act(Policy policy, const World& world, double near, double front_cone_deg);
+  // The levels pair (PolicySet::levels) on a discretized state of the 8 thesis sensors.
+  static int act_levels(Policy policy, const int* states);
+  // Throws std::invalid_argument unless the world has the 8 thesis sensors, each with >= 3 states.
+  static void check_levels(const World& world);
   const Schedule& schedule() const { return schedule_; }
   double near() const { return near_; }
+  PolicySet policies() const { return set_; }
+  // Follow the levels pair (checked against the world at the first command) or the thesis' pair.
+  void set_policies(PolicySet set) { set_ = set; }
 
  protected:
   std::optional<int> decide(double t, const World& world) override;
   int alternative(double t, const World& world) override;
 
  private:
+  int act_now(Policy policy, const World& world) const;
   Schedule schedule_;
   double near_, front_cone_deg_;
+  PolicySet set_ = PolicySet::near;
 };
 
 // Any function as teacher (e.g. a Python callable).

@@ -1,0 +1,85 @@
+"""The state learner's cost per tick beside the per-proposition PolicyLearner's (issue 12).
+
+One demonstration stream, recorded from a policy_dynamic run (seed 1: 180 s of teaching, 3600
+ticks over the 8 sensors' 3 levels), is given to a fresh learner of each kind. Timed in C++ (one
+batch call, no Python per tick): observe + posterior per tick (observe_batch), and posterior
+alone (posterior_batch, the robot's own choice). The ratio is StateLearner / PolicyLearner, in
+the same run; plus the full control tick (world + learner + teacher + log, ControlLoop in C++) of
+policy_dynamic with either learner."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from protocol import median, parse_args, ratio, row, write_rows  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import rapidadapt as ra  # noqa: E402
+from rapidadapt.experiments.runs import load_spec  # noqa: E402
+
+
+def stream(seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    spec = load_spec("policy_dynamic")
+    spec["duration_s"] = seconds
+    loop = ra.Scenario.from_json(json.dumps(spec)).loop
+    log = loop.run_ticks(int(round(seconds * 20)))
+    taught = np.asarray(log["demonstrated"]) >= 0
+    return (np.ascontiguousarray(np.asarray(log["states"], dtype=np.int32)[taught]),
+            np.ascontiguousarray(np.asarray(log["demonstrated"], dtype=np.int32)[taught]))
+
+
+def learners():
+    return {"StateLearner": lambda: ra.StateLearner(3, [3] * 8),
+            "PolicyLearner": lambda: ra.PolicyLearner(3, [3] * 8)}
+
+
+def time_learner(make, states, b, what: str) -> float:
+    learner = make()
+    if what == "posterior":
+        learner.observe_batch(states, b)
+        start = time.perf_counter()
+        learner.posterior_batch(states)
+    else:
+        start = time.perf_counter()
+        learner.observe_batch(states, b)
+    return 1e9 * (time.perf_counter() - start) / len(b)
+
+
+def full_tick_us(kind: str, seconds: float) -> float:
+    spec = load_spec("policy_dynamic")
+    spec["duration_s"] = seconds
+    spec["learner"] = {"kind": kind, "behaviors": 3, "rule": spec["learner"]["rule"]}
+    loop = ra.Scenario.from_json(json.dumps(spec)).loop
+    ticks = int(round(seconds * 20))
+    start = time.perf_counter()
+    loop.run_ticks(ticks)
+    return 1e6 * (time.perf_counter() - start) / ticks
+
+
+def main() -> None:
+    args = parse_args(__doc__.splitlines()[0])
+    seconds, blocks = (30.0, 3) if args.quick else (180.0, 7)
+    states, b = stream(seconds)
+    rows = []
+    for what, label in (("observe", "observe + posterior per tick"), ("posterior", "posterior per tick")):
+        samples = {name: [time_learner(make, states, b, what) for _ in range(blocks)] for name, make in learners().items()}
+        r = ratio(median(samples["StateLearner"]), median(samples["PolicyLearner"]))
+        for name, values in samples.items():
+            rows.append(row(f"policy learner cost, {label} (policy_dynamic stream, {len(b)} ticks)", name, "ns", values,
+                            ratio_to_ours=r if name == "PolicyLearner" else None,
+                            note=f"StateLearner / PolicyLearner = {r:.2f} in this run" if name == "StateLearner" else ""))
+    full = {kind: [full_tick_us(kind, seconds / 3) for _ in range(blocks)] for kind in ("state", "policy")}
+    r = ratio(median(full["state"]), median(full["policy"]))
+    for kind, values in full.items():
+        rows.append(row("full control tick, policy_dynamic (world + learner + teacher + log)",
+                        "StateLearner" if kind == "state" else "PolicyLearner", "us", values,
+                        note=f"StateLearner / PolicyLearner = {r:.2f} in this run" if kind == "state" else ""))
+    write_rows(rows, args.json)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,177 @@
+"""StateLearner from Python, the levels policies, the new scenario settings, and the policy
+measures of experiments/policy.py recomputed from the written CSV files by code of this test's
+own (plain loops, no numpy convolutions, no shared helpers)."""
+import csv
+import json
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+import rapidadapt as ra
+from rapidadapt.experiments import policy
+from rapidadapt.experiments.runs import load_spec
+
+
+def test_state_learner_holds_a_mixed_policy_and_adapts_back():
+    f = lambda s: (s[0] + s[1]) % 3  # noqa: E731
+    g = lambda s: (s[0] + 2 * s[2] + 1) % 3  # noqa: E731
+    states = [(a, b, c) for a in range(3) for b in range(3) for c in range(3)]
+    l = ra.StateLearner(3, [3, 3, 3])
+    for _ in range(20):
+        for s in states:
+            l.observe(s, f(s))
+    assert all(l.act(s) == f(s) for s in states) and l.epoch == 0
+    for _ in range(3):
+        for s in states:
+            l.observe(s, g(s))
+    assert all(l.act(s) == g(s) for s in states) and l.epoch == 1
+    back = pickle.loads(pickle.dumps(l))
+    assert back.epoch == 1 and all(back.act(s) == l.act(s) for s in states)
+    p = l.posterior(states[3])
+    assert abs(p.sum() - 1) < 1e-12
+    with pytest.raises(ValueError):
+        l.observe((0, 3, 0), 0)
+    with pytest.raises(ValueError):
+        ra.StateLearnerConfig(capacity=0)
+
+
+def test_checkpoint_round_trip(tmp_path):
+    l = ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(), ra.StateLearnerConfig(capacity=16))
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        s = rng.integers(0, 3, 8)
+        l.observe(s, int(s[0] % 3))
+    ra.save_model(l, tmp_path / "m.ckpt")
+    back = ra.load_model(tmp_path / "m.ckpt")
+    assert isinstance(back, ra.StateLearner) and back.states_held == l.states_held == 16
+    for _ in range(50):
+        s = rng.integers(0, 3, 8)
+        assert back.act(s) == l.act(s)
+
+
+def test_levels_policies_are_what_design_says():
+    far = [2] * 8
+    assert ra.PolicyTeacher.act_levels("avoid", far) == 0 and ra.PolicyTeacher.act_levels("approach", far) == 0
+    box_ahead = [2, 2, 2, 1, 1, 2, 2, 2]          # compact thing straight ahead at mid range
+    assert ra.PolicyTeacher.act_levels("approach", box_ahead) == 0      # go to it
+    assert ra.PolicyTeacher.act_levels("avoid", box_ahead) == 2         # balanced: turn right
+    wall_ahead = [2, 1, 1, 1, 1, 1, 1, 2]         # wide thing: a wall
+    assert ra.PolicyTeacher.act_levels("approach", wall_ahead) in (1, 2)
+    near_left = [2, 2, 0, 2, 2, 2, 2, 2]
+    assert ra.PolicyTeacher.act_levels("avoid", near_left) == 2 and ra.PolicyTeacher.act_levels("approach", near_left) == 2
+
+
+def test_scenario_settings_validate_and_serialise():
+    spec = load_spec("policy_dynamic")
+    assert spec["learner"]["kind"] == "state" and spec["teacher"]["policies"] == "levels" and spec["start"] == "random"
+    a = ra.Scenario.from_json(json.dumps({**spec, "seed": 1})).world.pose()
+    b = ra.Scenario.from_json(json.dumps({**spec, "seed": 2})).world.pose()
+    assert a != b  # the start pose is drawn per seed
+    assert "start" not in load_spec("preference_corridor")  # opt-in: old scenarios serialise as before
+    bad = dict(spec, sensors={"thresholds": [1.0]})
+    with pytest.raises(ValueError, match="3 states"):
+        ra.Scenario.from_json(json.dumps(bad))
+    with pytest.raises(ValueError, match="start"):
+        ra.Scenario.from_json(json.dumps(dict(spec, start="anywhere")))
+    with pytest.raises(ValueError, match="state"):
+        ra.Scenario.from_json(json.dumps(dict(spec, learner={"kind": "policy", "capacity": 8})))
+    with pytest.raises(ValueError, match="policies"):
+        ra.Scenario.from_json(json.dumps(dict(spec, teacher=dict(spec["teacher"], policies="other"))))
+
+
+# ---------------------------------------------------------------- measures recomputed
+
+
+def _read(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    return {name: [float(r[i]) for r in rows[1:]] for i, name in enumerate(head)}
+
+
+def _other(p):
+    return "approach" if p == "avoid" else "avoid"
+
+
+def _own_measures(spec, log, wand, arena):
+    rate = spec["rate_hz"]
+    n = len(log["time"])
+    sched = spec["teacher"]["schedule"]
+    period, on = spec["teacher"]["duty"]
+    hand = min(n, int(round(on * rate))) if 0 < period and on < period else n
+    st = [[int(log[f"state{i}"][t]) for i in range(8)] for t in range(n)]
+    bounds = [(int(w), int(sched[k + 1][0]) if k + 1 < len(sched) else hand, p) for k, (w, p) in enumerate(sched)]
+    out = []
+    for k, (b, e, p) in enumerate(bounds):
+        inf = [t for t in range(b, e) if int(log["intended"][t]) != ra.PolicyTeacher.act_levels(_other(p), st[t])]
+        ok = [int(log["predicted"][t]) == int(log["intended"][t]) for t in inf]
+        adapt = None
+        if k > 0:
+            adapt = math.inf
+            for i in range(len(inf) - 20 + 1):
+                if all(sum(ok[j:j + 20]) >= 19 for j in range(i, len(inf) - 20 + 1)):
+                    adapt = (inf[i] - b) / rate
+                    break
+        third = [t for t in inf if t >= e - (e - b) // 3]
+        late = sum(int(log["predicted"][t]) == int(log["intended"][t]) for t in third) / len(third) if third else math.nan
+        counts = {}
+        for t in inf:
+            counts[tuple(st[t])] = counts.get(tuple(st[t]), 0) + 1
+        moved = 0
+        for t in range(b, e):
+            if t == 0:
+                moved += 1
+                continue
+            dx = log["x"][t] - log["x"][t - 1]
+            dy = log["y"][t] - log["y"][t - 1]
+            dth = abs((log["theta"][t] - log["theta"][t - 1] + math.pi) % (2 * math.pi) - math.pi)
+            moved += math.hypot(dx, dy) > 1e-3 or dth > 1e-3
+        out.append((adapt, late, moved / (e - b), len(counts), max(counts.values()) / len(inf) if inf else math.nan))
+    auto = None
+    if hand < n:
+        p = sched[-1][1]
+        inf = [t for t in range(hand, n) if int(log["intended"][t]) != ra.PolicyTeacher.act_levels(_other(p), st[t])]
+        agree = sum(int(log["action"][t]) == int(log["intended"][t]) for t in inf) / len(inf)
+        coll = (log["collisions"][n - 1] - log["collisions"][hand - 1]) / ((n - hand) / rate / 60)
+        within = 0
+        for t in range(hand, n):
+            x, y = log["x"][t], log["y"][t]
+            d = math.inf
+            for o in arena.obstacles:
+                lo, hi = np.min(o, axis=0), np.max(o, axis=0)
+                d = min(d, math.hypot(max(lo[0] - x, 0, x - hi[0]), max(lo[1] - y, 0, y - hi[1])))
+            for j, w in enumerate(arena.wanderers):
+                d = min(d, math.hypot(wand[f"w{j}_x"][t] - x, wand[f"w{j}_y"][t] - y) - w["radius"])
+            within += d <= 1.0
+        auto = (agree, coll, within / (n - hand))
+    return out, auto
+
+
+@pytest.mark.parametrize("builtin", ["policy_static", "policy_dynamic"])
+def test_policy_measures_recomputed_from_the_csv(tmp_path, builtin):
+    res = policy.experiment(builtin, tmp_path, seeds=(1, 2), short=True)
+    for learner in policy.LEARNERS:
+        for seed in (1, 2):
+            stem = tmp_path / f"{builtin}_{learner}_seed{seed}"
+            spec = json.loads((tmp_path / f"{stem.name}_scenario.json").read_text())
+            log = _read(f"{stem}_log.csv")
+            for col in ("time", "x", "y", "theta", "intended", "alternative", "teaching", "predicted", "action"):
+                assert col in log
+            assert all(f"state{i}" in log for i in range(8))
+            wand = _read(f"{stem}_wanderers.csv") if "dynamic" in builtin else {}
+            arena = ra.Scenario.from_json(json.dumps({**spec, "duration_s": 0})).world.arena
+            periods, auto = _own_measures(spec, log, wand, arena)
+            got = res["learners"][learner]["per_seed"][seed]
+            for k, (adapt, late, moving, nstates, top) in enumerate(periods):
+                g = got["periods"][k]
+                if k > 0:
+                    assert g["adaptation_s"] == pytest.approx(adapt)
+                assert g["last_third_agreement"] == pytest.approx(late, nan_ok=True)
+                assert g["moving"] == pytest.approx(moving)
+                assert g["informative_states"] == nstates
+                assert g["top_state_share"] == pytest.approx(top, nan_ok=True)
+            a = got["autonomy"]
+            assert (a["agreement"], a["collisions_per_min"], a["within_1m"]) == pytest.approx(auto)
+    assert (tmp_path / f"{builtin}_trajectories.png").exists()
