@@ -96,11 +96,13 @@ def test_corridor_defaults_keep_all_does_not_adapt_within_40_s(full_results):
 
 def test_policy_static_the_robots_own_actions_follow_the_new_policy(full_results):
     figures = json.loads((full_results / "policy-static" / "figures.json").read_text())
-    own = figures["own_actions"]
-    assert own["informative_ticks"] > 50  # the robot drove itself where the policies disagree
-    assert own["informative_agree"] >= 0.95
-    assert own["informative_agree_previous"] <= 0.05
+    auto = figures["levels"]["learners"]["state"]["summary"]["autonomy"]
+    assert min(auto["informative_ticks"]["per_seed"]) > 50  # the robot drove itself where the policies disagree
+    assert min(auto["agreement"]["per_seed"]) >= 0.95       # on every seed, after the handover
+    assert min(auto["within_1m"]["per_seed"]) >= 0.5        # approach: it stays at the box
     assert math.isfinite(figures["switches"][0]["adaptation_s"])
+    own = figures["old_design"]["own_actions"]  # the old design, beside it
+    assert own["informative_ticks"] > 0
 
 
 def test_same_seed_same_files(tmp_path):

@@ -14,8 +14,9 @@ import numpy as np
 
 from .. import _core as core
 from . import plots
-from .runs import (RunResult, largest_store, load_spec, periods, rule_label, run_spec, scaled, with_overrides,
-                   write_log_csv)
+from .runs import (RunResult, largest_store, load_spec, periods, read_log_csv, rule_label, run_spec, scaled,
+                   with_overrides, write_log_csv)
+from .runs import measure as runs_measure
 
 
 @dataclasses.dataclass
@@ -400,7 +401,10 @@ def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Sect
     from . import policy
 
     dynamic = "dynamic" in builtin
-    res = policy.experiment(builtin, ctx.out, short=ctx.short)
+    seeds = tuple(range(ctx.seed, ctx.seed + 5))
+    res = policy.experiment(builtin, ctx.out, seeds=seeds, short=ctx.short)
+    first = json.loads((ctx.out / f"{builtin}_scenario.json").read_text())
+    switches = runs_measure(first, read_log_csv(ctx.out / f"{builtin}_log.csv"))  # the scenario's learner, first seed
     rows = []
     for crit, figure, met in policy.done_when(res, dynamic):
         rows.append(Row(f"done-when: {crit}", figure, "—", "met" if met else "NOT met"))
@@ -429,11 +433,12 @@ def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Sect
                             "informative ticks", policy.fmt_range(a["agreement"]["per_seed"], pct=True) + "; " + task,
                             "follows the new policy", ""))
     rows += [Row(f"old design: {r.measure}", r.ours, r.thesis, r.note) for r in old.rows]
-    figures = {"levels": {k: v for k, v in res.items() if k != "files"}, "old_design": old.figures}
+    figures = {"seeds": list(seeds), "switches": [dataclasses.asdict(x) for x in switches],
+               "levels": {k: v for k, v in res.items() if k != "files"}, "old_design": old.figures}
     files = [Path(f) for f in res["files"]] + old.files
     text = (f"New design (design.md §5.3, §6.3, §4.11): `{builtin}`, the `levels` avoid / approach pair over near (< 1 m), "
             "mid (< 2.5 m) and far, turns as arcs (0.15 m/s), a start pose drawn per seed, 60 s per policy, then 60 s "
-            "of autonomy; 5 seeds, median [min, max], every figure from the written logs (policy.py). "
+            f"of autonomy; seeds {seeds[0]}–{seeds[-1]}, median [min, max], every figure from the written logs (policy.py). "
             "Beside it the old design (the thesis' near/far policies, the per-proposition PolicyLearner): "
             f"`{builtin}_thesis`, seed {ctx.seed}. " + old.text)
     st = res["learners"]["state"]["summary"]
