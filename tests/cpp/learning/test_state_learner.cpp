@@ -125,15 +125,39 @@ TEST_CASE("bad input is rejected without a change") {
 
 TEST_CASE("the policy scenarios' ticks allocate nothing with the state learner") {
   for (const char* name : {"policy_dynamic", "policy_static"}) {
-    ScenarioSpec spec = find_scenario(name);
-    spec.state.capacity = 64;  // small, so that eviction runs inside the measured ticks
-    Scenario scenario(spec);
-    REQUIRE(scenario.learner().type_name() == "StateLearner");
-    scenario.loop().run(600);  // warm-up: Box2D's pools
-    const long before = rapidadapt::test::heap_allocations;
-    scenario.loop().run(3000);  // through a policy change, and into the handover
-    CAPTURE(name);
-    CHECK(rapidadapt::test::heap_allocations - before == 0);
-    CHECK(dynamic_cast<const StateLearner&>(scenario.learner()).change_count() >= 1);
+    for (const char* kind : {"state", "policy"}) {
+      ScenarioSpec spec = find_scenario(name);
+      spec.learner = kind;
+      spec.state.capacity = 64;  // small, so that eviction runs inside the measured ticks
+      Scenario scenario(spec);
+      scenario.loop().run(600);  // warm-up: Box2D's pools
+      const long before = rapidadapt::test::heap_allocations;
+      scenario.loop().run(3000);  // through a policy change and into the handover
+      const long during = rapidadapt::test::heap_allocations - before;  // before the label below allocates
+      const std::string label = std::string(name) + " / " + kind;
+      CAPTURE(label);
+      CHECK(during == 0);
+    }
   }
+}
+
+TEST_CASE("the state learner alone allocates nothing per observe, posterior, act: changes and evictions included") {
+  StateLearner l(3, std::vector<int>(8, 3), SignificanceConfig{}, StateLearnerConfig{16, 2, 200});
+  std::array<int, 8> s{};
+  double p[3];
+  auto step = [&](int t, int shift) {
+    // mostly 12 recurring states, every 10th a rare one (so the table of 16 evicts)
+    const int idx = t % 10 == 0 ? 12 + (t / 10) % 30 : t % 12;
+    for (int i = 0, v = idx + 5; i < 8; ++i, v /= 3) s[static_cast<std::size_t>(i)] = v % 3;
+    const int b = (s[0] + s[3] + shift) % 3;
+    l.posterior(s.data(), p);
+    (void)l.act(s.data());
+    l.observe(s.data(), b);
+  };
+  for (int t = 0; t < 500; ++t) step(t, 0);  // fills the table
+  const long before = rapidadapt::test::heap_allocations;
+  for (int t = 0; t < 5000; ++t) step(t, t / 1000);  // a new policy every 1000 observations
+  CHECK(rapidadapt::test::heap_allocations - before == 0);
+  CHECK(l.change_count() >= 3);
+  CHECK(l.states_held() == 16);
 }
