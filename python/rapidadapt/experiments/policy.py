@@ -374,8 +374,10 @@ def experiment(builtin: str, out: Path, seeds: Sequence[int] = SEEDS, short: boo
         per_seed = {}
         for seed in seeds:
             spec = with_overrides(base, seed=seed)
-            spec["learner"] = {"kind": learner, "behaviors": spec["learner"]["behaviors"], "rule": spec["learner"]["rule"]}
-            if learner == "state":
+            own = spec["learner"]
+            spec["learner"] = {"kind": learner, "behaviors": own["behaviors"], "rule": own["rule"]}
+            if learner == "state":  # the scenario's own sizes, then the caller's
+                spec["learner"].update({k: own[k] for k in ("capacity", "change_states", "change_window") if k in own})
                 spec["learner"].update(state_options or {})
             spec = load_spec_dict(spec)
             pr = run(spec)
