@@ -8,7 +8,7 @@ import pytest
 
 import rapidadapt as ra
 
-ARENAS = ["t_junction", "corridor", "peoplebot_corridor", "static_obstacle", "dynamic_obstacles"]
+ARENAS = ["t_junction", "corridor", "peoplebot_corridor", "static_obstacle", "dynamic_obstacles", "static_obstacle_6m"]
 
 
 def analytic_ranges(world):
