@@ -12,17 +12,25 @@
 //                "duty": [period_s, on_s], "error_rate": 0 }
 //           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600,
 //                "teaches": "route" | "junctions" | "stated", ... },
-//   "learner": { "kind": "policy" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... } },
-//   "ask":     { "gate": "thesis" | "cba" | "thrifty" | "never", "evidence": 3, "tau": 0.95, ... } }
+//   "learner": { "kind": "policy" | "state" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... },
+//                "capacity": 1024, "change_states": 2, "change_window": 200 (the last three: "state" only) },
+//   "ask":     { "gate": "thesis" | "cba" | "thrifty" | "never", "evidence": 3, "tau": 0.95, ... },
+//   "start": "arena" | "random", "start_clearance": 1.0 }
 // Asking (design.md §4.12): "ask" gives the loop an ask rule (learning/ask.hpp, AskConfig's
 // fields); the teacher's "answers": "asked" (with "response_delay_s", "correction") makes the
 // user answer only when asked (loop/asking_teacher.hpp) and implies an ask rule (defaults when
 // "ask" is absent). Neither appears in to_json() unless it is on.
+// teacher.policies ("near" | "levels", policy teachers only) picks the policy pair (teacher.hpp).
+// "start": "random" draws the robot's start pose from the seed: uniform over the arena's bounds
+// inset by start_clearance metres, at least that far from every obstacle and wanderer start, with
+// a uniform heading. Fields at their defaults are left out of to_json(), so older scenarios
+// serialise as before.
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "rapidadapt/learning/state_learner.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 
 namespace rapidadapt {
@@ -39,6 +47,7 @@ struct TeacherSpec {
   bool answers_when_asked = false;  // "answers": "asked" (default "always")
   double response_delay_s = 0.0;
   double correction = 0.0;          // probability of an unasked correction of a wrong robot action
+  PolicySet policies = PolicySet::near;
 };
 
 struct ScenarioSpec {
@@ -51,10 +60,13 @@ struct ScenarioSpec {
   Overrun overrun = Overrun::skip;
   WorldConfig world;
   TeacherSpec teacher;
-  std::string learner = "policy";  // "policy" | "preference"
+  std::string learner = "policy";  // "policy" | "state" | "preference"
   int behaviors = 3;
   KeepingRule rule = SignificanceConfig{};
   std::optional<AskConfig> ask;  // the ask rule, if any (always set when the teacher answers when asked)
+  StateLearnerConfig state;        // learner "state" only
+  std::string start = "arena";     // "arena" | "random"
+  double start_clearance = 1.0;    // m, for start "random"
 
   std::int64_t ticks() const;  // duration_s * rate_hz, rounded
   std::string to_json() const;
@@ -78,6 +90,9 @@ struct ScenarioOverrides {
 ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& overrides);
 // The overrides applied to a spec, checked as find_scenario checks them.
 ScenarioSpec apply_overrides(ScenarioSpec spec, const ScenarioOverrides& overrides);
+// The start pose of "start": "random" for this arena and seed (throws std::invalid_argument when
+// no pose keeps the clearance).
+Pose random_start(const Arena& arena, std::uint64_t seed, double clearance);
 
 class Scenario {
  public:
