@@ -198,13 +198,25 @@ Concrete unpickled(const py::bytes& state) {
   throw CheckpointError("pickle: holds a " + learner->type_name() + ", not the learner being unpickled");
 }
 
+// The scenario file's name for a learner's type (scenario.hpp's learner.kind).
+std::string learner_kind(const Learner& l) {
+  const std::string type = l.type_name();
+  if (type == "PreferenceLearner") return "preference";
+  if (type == "PolicyLearner") return "policy";
+  if (type == "StateLearner") return "state";
+  return type;
+}
+
 void bind_learner_contract(py::module_& m) {
   py::class_<Learner>(m, "Learner",
                       "The learner contract (design.md §4.10) that ControlLoop, Run and checkpoints use; the base of "
                       "PreferenceLearner and PolicyLearner. Not constructible: a Python learner for ControlLoop needs no "
                       "base class, only behaviors, observe(states, b), posterior(states) and act(states).")
       .def_property_readonly("type_name", &Learner::type_name, "The type as named in checkpoints, e.g. 'PolicyLearner'.")
-      .def_property_readonly("sensor_states", &Learner::sensor_states, "States per sensor; empty: no sensor model.");
+      .def_property_readonly("sensor_states", &Learner::sensor_states, "States per sensor; empty: no sensor model.")
+      .def_property_readonly("kind", [](const Learner& l) { return learner_kind(l); },
+                             "The learner's kind as a scenario names it: 'preference', 'policy' or 'state'.")
+      .def_property_readonly("stored", &Learner::stored, "Data kept by all of the learner's stores.");
 }
 
 void bind_preference(py::module_& m) {

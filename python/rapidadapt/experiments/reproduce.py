@@ -855,8 +855,11 @@ def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Sect
                                 policy.fmt_range(p["adaptation_s"]["per_seed"], " s") + f", adapted on {p['adapted_on']}/5",
                                 "a few trials" if k == 1 else "—", "first informative tick from which every later window of "
                                 "20 agrees ≥ 95 %"))
-            rows.append(Row(f"{name}: agreement, last third", policy.fmt_range(p["last_third_agreement"]["per_seed"], pct=True),
-                            "—", ""))
+            late = p["last_third_agreement"]["per_seed"]
+            rows.append(Row(f"{name}: agreement, last third", policy.fmt_range(late, pct=True), "—",
+                            f"the thesis gives no per-period agreement; the learner's choice before each datum against "
+                            f"the teacher's on the period's last third of informative ticks: "
+                            f"{sum(1 for v in late if v is not None and v >= 0.95)} of {len(late)} seeds ≥ 95 %"))
             if learner == "state":
                 rows.append(Row(f"teacher's run, period {k + 1} ({p['policy']}): moving / informative states / top state",
                                 f"{policy.fmt_range(p['moving']['per_seed'], pct=True)} / "
@@ -869,7 +872,10 @@ def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Sect
                     else f"within 1 m of an obstacle {policy.fmt_range(a['within_1m']['per_seed'], pct=True)}")
             rows.append(Row(f"{label}, autonomy ({a['policy']}, 60 s after the handover): own actions = policy, "
                             "informative ticks", policy.fmt_range(a["agreement"]["per_seed"], pct=True) + "; " + task,
-                            "follows the new policy", ""))
+                            "follows the new policy",
+                            f"the teacher lets go and the robot drives by argmax Bel; "
+                            f"{sum(1 for v in a['agreement']['per_seed'] if v is not None and v >= 0.95)} of "
+                            f"{len(a['agreement']['per_seed'])} seeds agree ≥ 95 % with the {a['policy']} policy"))
     rows += [Row(f"old design: {r.measure}", r.ours, r.thesis, r.note) for r in old.rows]
     figures = {"seeds": list(seeds), "switches": [dataclasses.asdict(x) for x in switches],
                "levels": {k: v for k, v in res.items() if k != "files"}, "old_design": old.figures}

@@ -105,7 +105,7 @@ def rule_to_spec(rule: Any) -> dict[str, Any]:
 
 
 def learner_kind(learner: Any) -> str:
-    return "policy" if isinstance(learner, core.PolicyLearner) else "preference"
+    return str(learner.kind)  # the learner contract's kind: "preference", "policy" or "state"
 
 
 def load_resumed(path: Any, spec: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
@@ -132,9 +132,7 @@ def load_resumed(path: Any, spec: Mapping[str, Any]) -> tuple[Any, dict[str, Any
 
 def stored_of(learner: Any) -> float:
     """Data kept by the learner's stores now."""
-    if isinstance(learner, core.PolicyLearner):
-        return float(learner.stored)
-    return float(learner.store.total)
+    return float(learner.stored)
 
 
 @dataclass
