@@ -7,5 +7,6 @@ from . import _core
 from ._core import *  # noqa: F401,F403  (the public C++ API, 1:1)
 
 from .loop import scenario  # noqa: E402  (adds ControlLoop.run)
+from .dataframe import to_dataframe  # noqa: E402  (pandas, imported when called)
 
 __version__: str = _core.__version__
