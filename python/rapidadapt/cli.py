@@ -11,7 +11,7 @@ import os
 import sys
 
 from . import __version__, signal_experiment
-from .commands import animate_command, reproduce_command, run_command, sweep_command, teach_command
+from .commands import animate_command, export_command, reproduce_command, run_command, sweep_command, teach_command
 
 
 def _signal(args: argparse.Namespace) -> int:
@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep_command.add_parser(sub)
     animate_command.add_parser(sub)
     teach_command.add_parser(sub)
+    export_command.add_parser(sub)
     _add_signal(sub)
     return parser
 

@@ -13,7 +13,6 @@ import argparse
 import csv
 import itertools
 import math
-import multiprocessing
 import os
 import sys
 from pathlib import Path
@@ -22,6 +21,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..experiments import runs
+from . import sweep_backends
 from .common import add_common, output_folder, positive_float, seed_value
 from .run_command import (Progress, add_scenario_argument, check_criterion, check_rate, check_theta, check_u,
                           resolve_spec)
@@ -109,8 +109,7 @@ def grid(args: argparse.Namespace) -> tuple[list[str], list[dict[str, Any]], lis
 def _task(payload: tuple[int, dict[str, Any]]) -> tuple[int, list[dict[str, Any]]]:
     """One run in a worker: the switch measures of the scenario `spec`."""
     index, spec = payload
-    result = runs.run_spec(spec)
-    return index, [dict(s.__dict__) for s in result.switches]
+    return index, [dict(s.__dict__) for s in sweep_backends.run_switches(spec)]
 
 
 def _cell(value: Any) -> Any:
@@ -143,23 +142,22 @@ def build_specs(scenario: str, points: list[dict[str, Any]], seeds: list[int],
     return out
 
 
-def run_all(specs: list[dict[str, Any]], jobs: int) -> list[list[dict[str, Any]]]:
-    """The switch measures of every run, in the order of `specs` whatever the number of jobs."""
+def run_all(specs: list[dict[str, Any]], jobs: int, backend: str = "processes",
+            scheduler: str | None = None) -> list[list[dict[str, Any]]]:
+    """The switch measures of every run, in the order of `specs` whatever the backend and number of jobs."""
     results: list[list[dict[str, Any]]] = [[] for _ in specs]
     progress = Progress(len(specs), label="sweep ")
     progress.update(0)
-    payloads = list(enumerate(specs))
+    finished = 0
+
+    def done(index: int, switches: list[dict[str, Any]]) -> None:
+        nonlocal finished
+        results[index] = switches
+        finished += 1
+        progress.update(finished)
+
     try:
-        if jobs <= 1 or len(specs) <= 1:
-            for k, payload in enumerate(payloads):
-                results[payload[0]] = _task(payload)[1]
-                progress.update(k + 1)
-        else:
-            context = multiprocessing.get_context("spawn")
-            with context.Pool(processes=min(jobs, len(specs))) as pool:
-                for k, (index, switches) in enumerate(pool.imap_unordered(_task, payloads, chunksize=1)):
-                    results[index] = switches
-                    progress.update(k + 1)
+        sweep_backends.run_tasks(_task, list(enumerate(specs)), backend, jobs, scheduler, done)
     finally:
         progress.close()
     return results
@@ -268,11 +266,13 @@ def plot_sweep(order: list[str], points: list[dict[str, Any]], summary: list[dic
 def _sweep(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs {args.jobs} is not allowed: give 1 or more worker processes")
+    if args.scheduler is not None and args.backend != "dask":
+        raise ValueError(f"--scheduler is for --backend dask (the backend is {args.backend}): add --backend dask")
     jobs = args.jobs or os.cpu_count() or 1
     order, points, seeds = grid(args)
     planned = build_specs(args.scenario, points, seeds, args.duration)  # every value checked: nothing run yet
     out = output_folder(args.out)
-    results = run_all([spec for _, _, spec in planned], jobs)
+    results = run_all([spec for _, _, spec in planned], jobs, args.backend, args.scheduler)
     rows, summary = tables(args.scenario, points, planned, results)
     written = [write_csv(rows, ROW_COLUMNS, out / "sweep.csv"),
                write_csv(summary, SUMMARY_COLUMNS, out / "sweep_summary.csv")]
@@ -286,7 +286,7 @@ def _sweep(args: argparse.Namespace) -> int:
     table = [[str(_cell(s[c])) for c in header] for s in summary]
     widths = [max(len(h), *(len(r[i]) for r in table)) for i, h in enumerate(header)]
     print(f"{len(points)} grid point(s) x {n_seeds} seed(s) = {len(planned)} runs on "
-          f"{min(jobs, len(planned))} process(es)")
+          f"{sweep_backends.worker_count(args.backend, jobs, len(planned), args.scheduler)}")
     print("  ".join(h.rjust(w) for h, w in zip(header, widths)))
     for r in table:
         print("  ".join(v.rjust(w) for v, w in zip(r, widths)))
@@ -323,6 +323,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=positive_float, default=None, metavar="S",
                    help="simulated seconds per run (default: the scenario's)")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
-                   help=f"worker processes (default: all cores, here {os.cpu_count()})")
+                   help=f"worker processes, threads or local dask workers (default: all cores, here {os.cpu_count()})")
+    p.add_argument("--backend", choices=sweep_backends.BACKENDS, default="processes",
+                   help="where the runs run: processes (default), threads (the C++ run releases the GIL), or "
+                        "dask (a dask.distributed cluster; see --scheduler). The tables do not depend on it")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="--backend dask: the address of a running dask scheduler (default: a LocalCluster of "
+                        "--jobs workers on this machine)")
     p.add_argument("--no-plots", action="store_true", help="skip sweep.png")
     p.set_defaults(handler=_sweep, sweep_order=None)

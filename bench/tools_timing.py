@@ -1,0 +1,91 @@
+"""Timings for issue 17 (not a bench_*.py module, no test runs it; it asserts nothing):
+
+    python bench/tools_timing.py export [--ticks 72000]   # rapidadapt export of one hour at 20 Hz
+    python bench/tools_timing.py sweep  [--seeds 16] [--repeats 3] [--scenario S]
+                                        # sweep runs on --jobs 1 against --backend threads --jobs 2
+
+`export` makes a run folder of `--ticks` ticks of policy_static (rapidadapt run), then times
+`rapidadapt.export.export` for each format, reading log.csv included, `--repeats` times (median).
+`sweep` times `sweep_command.run_all` on the same runs with jobs 1 and with two threads, back to
+back in alternating order, and prints the median wall times and their ratio. Both print the
+machine's load average, because the machine is shared: a ratio measured under load is a floor.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _load() -> str:
+    return "load average %.2f %.2f %.2f" % os.getloadavg()
+
+
+def export_timing(ticks: int, repeats: int) -> None:
+    from rapidadapt import export
+
+    with tempfile.TemporaryDirectory() as tmp:
+        run = Path(tmp) / "run"
+        seconds = ticks / 20.0
+        subprocess.run([sys.executable, "-m", "rapidadapt", "run", "policy_static", "--duration", str(seconds),
+                        "--no-plots", "--out", str(run)], check=True, stdout=subprocess.DEVNULL)
+        print(f"{ticks} ticks ({seconds:g} s at 20 Hz), log.csv {(run / 'log.csv').stat().st_size / 1e6:.1f} MB; {_load()}")
+        for fmt in export.FORMATS:
+            walls = []
+            for _ in range(repeats):
+                start = time.perf_counter()
+                path = export.export(run, fmt)
+                walls.append(time.perf_counter() - start)
+            print(f"  export --format {fmt:8s} median {statistics.median(walls):.3f} s  min {min(walls):.3f} s  "
+                  f"({path.stat().st_size / 1e6:.1f} MB); {_load()}")
+
+
+def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None) -> None:
+    from rapidadapt.commands import sweep_command
+
+    specs = [spec for _, _, spec in sweep_command.build_specs(scenario, [{}], list(range(1, seeds + 1)), duration)]
+    sweep_command.run_all(specs[:2], 2, "threads")  # warm-up (imports, first allocations)
+    one, two = [], []
+    for k in range(repeats):
+        for mode in (("one", "two") if k % 2 == 0 else ("two", "one")):
+            start = time.perf_counter()
+            if mode == "one":
+                sweep_command.run_all(specs, 1)
+                one.append(time.perf_counter() - start)
+            else:
+                sweep_command.run_all(specs, 2, "threads")
+                two.append(time.perf_counter() - start)
+    ratios = [a / b for a, b in zip(one, two)]
+    print(f"sweep {scenario}: {seeds} runs of {specs[0]['duration_s']:g} s, {os.cpu_count()} cores; {_load()}")
+    print(f"  --jobs 1                  median {statistics.median(one):.3f} s  (all: {', '.join(f'{w:.2f}' for w in one)})")
+    print(f"  --backend threads --jobs 2 median {statistics.median(two):.3f} s  (all: {', '.join(f'{w:.2f}' for w in two)})")
+    print(f"  ratio jobs 1 / threads 2: median {statistics.median(ratios):.2f} (per pair: "
+          f"{', '.join(f'{r:.2f}' for r in ratios)})")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="what", required=True)
+    e = sub.add_parser("export")
+    e.add_argument("--ticks", type=int, default=72_000)
+    e.add_argument("--repeats", type=int, default=3)
+    s = sub.add_parser("sweep")
+    s.add_argument("--scenario", default="preference_corridor")
+    s.add_argument("--seeds", type=int, default=16)
+    s.add_argument("--repeats", type=int, default=3)
+    s.add_argument("--duration", type=float, default=None)
+    args = parser.parse_args()
+    if args.what == "export":
+        export_timing(args.ticks, args.repeats)
+    else:
+        sweep_timing(args.scenario, args.seeds, args.repeats, args.duration)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
