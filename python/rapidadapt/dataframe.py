@@ -62,6 +62,30 @@ def log_path(source: str | os.PathLike[str]) -> Path:
     return path
 
 
+def column_dtype(name: str) -> np.dtype | None:
+    """The dtype of a flat column (``x``, ``state3``, ``belief0``, ``prior_kept``, ...)."""
+    if name in ("x", "y", "theta"):
+        return np.dtype(np.float64)
+    for field, prefix in runs.LOG_MATRICES.items():
+        if isinstance(prefix, str) and name.startswith(prefix) and name[len(prefix):].isdigit():
+            return field_dtype(field)
+    return field_dtype(name)
+
+
+def _read_csv_columns(path: Path) -> dict[str, np.ndarray] | None:
+    """log.csv as flat columns in the file's order, read by pyarrow's CSV reader (exact for the
+    %.17g numbers, several times faster than numpy's); None without pyarrow."""
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pa_csv
+    except ImportError:
+        return None
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+    table = pa_csv.read_csv(path, convert_options=pa_csv.ConvertOptions(column_types={n: pa.float64() for n in names}))
+    return {name: table.column(name).to_numpy() for name in names}
+
+
 def load_log(source: LogLike) -> dict[str, np.ndarray]:
     """The log's fields (one numpy array per field) from a dict or a run folder / log.csv."""
     if isinstance(source, Mapping):
@@ -71,6 +95,10 @@ def load_log(source: LogLike) -> dict[str, np.ndarray]:
 
 def log_table(source: LogLike) -> dict[str, np.ndarray]:
     """The flat typed columns (module doc), in the order of ``log.csv``."""
+    if not isinstance(source, Mapping):
+        flat = _read_csv_columns(log_path(source))
+        if flat is not None:
+            return {name: _typed(name, column, column_dtype(name)) for name, column in flat.items()}
     log = load_log(source)
     order: list[str] | None = None
     if not isinstance(source, Mapping):
@@ -86,17 +114,20 @@ def log_table(source: LogLike) -> dict[str, np.ndarray]:
         if values.ndim > 2:
             raise ValueError(f"log field '{field}' has {values.ndim} dimensions: give 1-D or 2-D arrays")
         for name, column in runs.log_columns({field: values}).items():
-            column = np.asarray(column)
-            if dtype is not None and column.dtype != dtype:
-                if dtype.kind in "ib" and column.dtype.kind == "f":
-                    if not np.all(np.isfinite(column)) or np.any(column != np.round(column)):
-                        raise ValueError(f"log column '{name}' holds non-integers: it should be {dtype}")
-                column = column.astype(dtype)
-            columns[name] = np.ascontiguousarray(column)
+            columns[name] = _typed(name, np.asarray(column), dtype)
     if order is not None:  # the CSV's column order (read_log_csv groups the fields)
         columns = {name: columns[name] for name in [*(c for c in order if c in columns),
                                                      *(c for c in columns if c not in order)]}
     return columns
+
+
+def _typed(name: str, column: np.ndarray, dtype: np.dtype | None) -> np.ndarray:
+    if dtype is not None and column.dtype != dtype:
+        if dtype.kind in "ib" and column.dtype.kind == "f":
+            if not np.all(np.isfinite(column)) or np.any(column != np.round(column)):
+                raise ValueError(f"log column '{name}' holds non-integers: it should be {dtype}")
+        column = column.astype(dtype)
+    return np.ascontiguousarray(column)
 
 
 def to_dataframe(log: LogLike) -> "Any":

@@ -208,10 +208,9 @@ class _Json:
 
 def _messages(columns: Mapping[str, np.ndarray], bins: int, index: list[int], start: float, end: float,
               names: list[str]) -> dict[str, tuple[np.ndarray, Any]]:
-    """topic -> (the ticks it has a message on, the JSON messages)."""
+    """topic -> (the ticks it has a message on (bool mask), the JSON message of every tick)."""
     j = _Json()
     n = len(columns["time"])
-    ticks = np.arange(n)
     ns = np.round(columns["time"] * 1e9).astype(np.int64)
     stamp = ['{"timestamp":{"sec":', j.text(ns // 1_000_000_000), ',"nsec":', j.text(ns % 1_000_000_000), "},"]
     half = columns["theta"] / 2.0
@@ -239,19 +238,16 @@ def _messages(columns: Mapping[str, np.ndarray], bins: int, index: list[int], st
                  ',"ranges":', *j.list(ranges), "}"]
     belief = [*stamp, '"prior":', *j.list([j.text(columns[c]) for c in _columns(columns, "prior")]),
               ',"belief":', *j.list([j.text(columns[c]) for c in _columns(columns, "belief")]), "}"]
-    taught = ticks[columns["demonstrated"] >= 0]
-    sub = {c: columns[c][taught] for c in ("demonstrated", "prior_kept", "prior_change", *_columns(columns, "kept"),
-                                           *_columns(columns, "change"))}
-    t_ns = ns[taught]
-    evidence = ['{"timestamp":{"sec":', j.text(t_ns // 1_000_000_000), ',"nsec":', j.text(t_ns % 1_000_000_000),
-                '},"demonstrated":', j.text(sub["demonstrated"]), ',"prior_kept":', j.text(sub["prior_kept"]),
-                ',"prior_change":', j.nullable(sub["prior_change"]),
-                ',"kept":', *j.list([j.text(sub[c]) for c in _columns(sub, "kept")]),
-                ',"change":', *j.list([j.nullable(sub[c]) for c in _columns(sub, "change")]), "}"]
-    return {"/robot/pose": (ticks, j.join([*stamp, *pose, "}"])),
-            "/robot/scan": (ticks, j.join([*stamp, *pose, *scan])),
-            "/rapidadapt/behavior": (ticks, j.join(behavior)),
-            "/rapidadapt/belief": (ticks, j.join(belief)),
+    taught = columns["demonstrated"] >= 0
+    evidence = [*stamp, '"demonstrated":', j.text(columns["demonstrated"]), ',"prior_kept":',
+                j.text(columns["prior_kept"]), ',"prior_change":', j.nullable(columns["prior_change"]),
+                ',"kept":', *j.list([j.text(columns[c]) for c in _columns(columns, "kept")]),
+                ',"change":', *j.list([j.nullable(columns[c]) for c in _columns(columns, "change")]), "}"]
+    every = np.ones(n, dtype=bool)
+    return {"/robot/pose": (every, j.join([*stamp, *pose, "}"])),
+            "/robot/scan": (every, j.join([*stamp, *pose, *scan])),
+            "/rapidadapt/behavior": (every, j.join(behavior)),
+            "/rapidadapt/belief": (every, j.join(belief)),
             "/rapidadapt/evidence": (taught, j.join(evidence))}
 
 
@@ -285,76 +281,89 @@ _RECORD = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("seque
                     ("publish_time", "<u8")])  # an MCAP Message record's 31-byte header
 
 
-def _add_bulk(writer: Any, channels: list[int], ns: list[np.ndarray], data: list[Any], chunk_size: int) -> None:
-    """Adds every message (channel k: log times ns[k], JSON data[k]) in time order, in chunks of
-    about chunk_size bytes. The records are packed by numpy and Arrow and handed to the writer's
-    own chunk finalization (compression, CRC, chunk and message indexes, statistics); a writer
-    without those internals gets one add_message call per message."""
+def _add_bulk(writer: Any, channels: list[int], ns: np.ndarray, data: list[Any], masks: list[np.ndarray],
+              chunk_size: int, bulk: bool = True) -> None:
+    """Adds the messages of every tick k (channel c: data[c][k] where masks[c][k]) in tick order,
+    in chunks of about chunk_size bytes. The records are packed by numpy and Arrow and handed to
+    the writer's own chunk finalization (compression, CRC, chunk index, statistics), with message
+    indexes packed here; a writer without those internals gets one add_message call per message."""
     import pyarrow as pa
     import pyarrow.compute as pc
 
-    counts = [len(t) for t in ns]
-    channel = np.concatenate([np.full(c, ch, dtype=np.uint16) for c, ch in zip(counts, channels)])
-    rank = np.concatenate([np.full(c, k, dtype=np.int64) for k, c in enumerate(counts)])
-    times = np.concatenate(ns).astype(np.int64)
-    sequence = np.concatenate([np.arange(c, dtype=np.uint32) for c in counts])
-    payload = pa.concat_arrays([d.cast(pa.large_binary()) for d in data])
-    order = np.lexsort((rank, times))
+    n = len(ns)
     finalize = getattr(writer, "_Writer__finalize_chunk", None)
     statistics = getattr(writer, "_Writer__statistics", None)
-    if finalize is None or statistics is None or not hasattr(writer, "_Writer__chunk_builder"):
-        items = payload.to_pylist()
-        for i in order.tolist():
-            writer.add_message(int(channel[i]), int(times[i]), items[i], int(times[i]), int(sequence[i]))
+    builder = getattr(writer, "_Writer__chunk_builder", None)
+    if not bulk or finalize is None or statistics is None or builder is None:
+        items = [d.to_pylist() for d in data]
+        sequence = [0] * len(channels)
+        for k, t in enumerate(ns.tolist()):
+            for c, channel in enumerate(channels):
+                if masks[c][k]:
+                    writer.add_message(channel, t, items[c][k].encode(), t, sequence[c])
+                    sequence[c] += 1
         return
-    lengths = pc.binary_length(payload).to_numpy().astype(np.uint64)
-    header = np.zeros(len(times), dtype=_RECORD)
-    header["op"], header["length"], header["channel"] = 0x05, lengths + 22, channel
-    header["sequence"], header["log_time"], header["publish_time"] = sequence, times, times
-    head = pa.Array.from_buffers(pa.binary(_RECORD.itemsize), len(times), [None, pa.py_buffer(header.tobytes())])
-    records = pc.binary_join_element_wise(head.cast(pa.large_binary()), payload, pa.scalar(b"", pa.large_binary()))
-    records = records.take(pa.array(order))
-    sizes = (lengths[order] + 9 + 22).astype(np.int64)
-    offsets = np.concatenate([[0], np.cumsum(sizes)])
-    values = records.buffers()[2]
-    base = int(np.frombuffer(records.buffers()[1], dtype=np.int64)[records.offset]) if len(records) else 0
-    chunk_of = offsets[:-1] // max(1, chunk_size)
-    bounds = np.flatnonzero(np.diff(chunk_of)) + 1
-    builder = writer._Writer__chunk_builder
-    ordered_channel, ordered_times = channel[order], times[order]
-    index_entry = np.dtype([("t", "<u8"), ("o", "<u8")])
-    for a, b in zip([0, *bounds.tolist()], [*bounds.tolist(), len(order)]):
-        chunk = values[base + int(offsets[a]):base + int(offsets[b])].to_pybytes()
-        local = offsets[a:b] - offsets[a]
-        indices = {}
-        for ch in channels:
-            mask = ordered_channel[a:b] == ch
+    empty = pa.scalar(b"", pa.large_binary())  # 64-bit offsets: a log of any length
+    sizes = np.zeros((n, len(channels)), dtype=np.int64)
+    parts = []
+    for c, (channel, payload, mask) in enumerate(zip(channels, data, masks)):
+        payload = payload.cast(pa.large_binary())
+        lengths = pc.binary_length(payload).to_numpy().astype(np.int64)
+        header = np.zeros(n, dtype=_RECORD)
+        header["op"], header["length"], header["channel"] = 0x05, lengths + 22, channel
+        header["sequence"] = np.maximum(np.cumsum(mask) - 1, 0)
+        header["log_time"], header["publish_time"] = ns, ns
+        head = pa.Array.from_buffers(pa.binary(_RECORD.itemsize), n, [None, pa.py_buffer(header.tobytes())])
+        head = head.cast(pa.large_binary())
+        if not mask.all():
+            keep = pa.array(mask)
+            head, payload = pc.if_else(keep, head, empty), pc.if_else(keep, payload, empty)
+        parts += [head, payload]
+        sizes[:, c] = np.where(mask, lengths + 9 + 22, 0)
+    ticks = pc.binary_join_element_wise(*parts, empty)  # every tick's records, back to back
+    values = ticks.buffers()[2]
+    base = int(np.frombuffer(ticks.buffers()[1], dtype=np.int64)[ticks.offset]) if n else 0
+    starts = np.concatenate([[0], np.cumsum(sizes.sum(axis=1))])  # each tick's first byte
+    within = np.cumsum(sizes, axis=1) - sizes                      # each record's offset in its tick
+    chunk_of = starts[:-1] // max(1, chunk_size)
+    bounds = [0, *(np.flatnonzero(np.diff(chunk_of)) + 1).tolist(), n]
+    entry = np.dtype([("t", "<u8"), ("o", "<u8")])
+    index_head = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("bytes", "<u4")])
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if a == b:
+            continue
+        chunk = values[base + int(starts[a]):base + int(starts[b])].to_pybytes()
+        indices, count = {}, 0
+        for c, channel in enumerate(channels):
+            mask = masks[c][a:b]
             k = int(mask.sum())
             if not k:
                 continue
-            entries = np.empty(k, dtype=index_entry)
-            entries["t"], entries["o"] = ordered_times[a:b][mask], local[mask]
-            head_bytes = np.zeros(1, dtype=[("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("n", "<u4")])
-            head_bytes["op"], head_bytes["length"], head_bytes["channel"], head_bytes["n"] = 0x04, 6 + 16 * k, ch, 16 * k
-            indices[ch] = _PackedIndex(head_bytes.tobytes() + entries.tobytes())
-        start, end = int(ordered_times[a:b].min()), int(ordered_times[a:b].max())
-        writer._Writer__chunk_builder = _BulkChunk(chunk, b - a, start, end, indices)
+            entries = np.empty(k, dtype=entry)
+            entries["t"] = ns[a:b][mask]
+            entries["o"] = (starts[a:b] - starts[a] + within[a:b, c])[mask]
+            head = np.zeros(1, dtype=index_head)
+            head["op"], head["length"], head["channel"], head["bytes"] = 0x04, 6 + 16 * k, channel, 16 * k
+            indices[channel] = _PackedIndex(head.tobytes() + entries.tobytes())
+            statistics.channel_message_counts[channel] += k
+            count += k
+        start, end = int(ns[a:b].min()), int(ns[a:b].max())
+        writer._Writer__chunk_builder = _BulkChunk(chunk, count, start, end, indices)
         try:
             finalize()
         finally:
             writer._Writer__chunk_builder = builder
-        if statistics.message_count == 0:
-            statistics.message_start_time = start
-        statistics.message_start_time = min(statistics.message_start_time, start)
+        statistics.message_start_time = start if statistics.message_count == 0 else \
+            min(statistics.message_start_time, start)
         statistics.message_end_time = max(statistics.message_end_time, end)
-        statistics.message_count += b - a
-        for ch, index in indices.items():
-            statistics.channel_message_counts[ch] += (len(index.blob) - 15) // 16
+        statistics.message_count += count
 
 
 def export_mcap(source: LogLike, path: str | os.PathLike[str], spec: Mapping[str, Any] | None = None,
-                compression: str = "zstd", chunk_size: int = 4 * 1024 * 1024) -> Path:
-    """Writes the run's log as MCAP (module doc for the channels); returns the path."""
+                compression: str = "zstd", chunk_size: int = 4 * 1024 * 1024, bulk: bool = True) -> Path:
+    """Writes the run's log as MCAP (module doc for the channels); returns the path. compression:
+    zstd, lz4 or none. bulk=False adds the messages one by one through mcap's Writer.add_message
+    (about 20 times slower; the same messages)."""
     from mcap.writer import CompressionType, Writer
 
     columns, spec = load_run(source, spec)
@@ -385,8 +394,8 @@ def export_mcap(source: LogLike, path: str | os.PathLike[str], spec: Mapping[str
         writer.flush()
         if messages:
             topics = list(messages)
-            _add_bulk(writer, [ch[t] for t in topics], [ns[messages[t][0]] for t in topics],
-                      [messages[t][1] for t in topics], chunk_size)
+            _add_bulk(writer, [ch[t] for t in topics], ns, [messages[t][1] for t in topics],
+                      [messages[t][0] for t in topics], chunk_size, bulk)
         writer.finish()
     return path
 

@@ -133,3 +133,35 @@ def test_scan_layout_and_errors(tmp_path):
     with pytest.raises(FileNotFoundError, match="log.csv"):
         export.export(tmp_path, "mcap")
     assert main(["export", str(tmp_path)]) == 2
+
+
+def test_mcap_in_many_chunks_and_message_by_message_holds_the_same_messages(run_dir, tmp_path):
+    """The bulk path (records packed by numpy/Arrow, chunks finalized by mcap's writer) against
+    mcap's own add_message, in small chunks with each compression; CRCs checked on reading."""
+    def messages(path):
+        with open(path, "rb") as f:
+            reader = make_reader(f, validate_crcs=True)
+            summary = reader.get_summary()
+            out = [(c.topic, m.log_time, m.publish_time, m.sequence, m.data) for _, c, m in reader.iter_messages()]
+            return out, summary
+
+    reference, _ = messages(export.export_mcap(run_dir, tmp_path / "slow.mcap", bulk=False, chunk_size=50_000))
+    for compression in ("zstd", "lz4", "none"):
+        got, summary = messages(export.export_mcap(run_dir, tmp_path / f"{compression}.mcap", chunk_size=50_000,
+                                                   compression=compression))
+        assert got == reference
+        assert len(summary.chunk_indexes) > 5
+        assert all(set(ci.message_index_offsets) for ci in summary.chunk_indexes[1:])
+    ticks = [t for topic, t, *_ in reference if topic == "/rapidadapt/belief"]
+    assert ticks == sorted(ticks) and [s for topic, _, _, s, _ in reference if topic == "/robot/pose"] == list(range(len(ticks)))
+    # the reader's message indexes: reading one channel over a time range
+    with open(tmp_path / "zstd.mcap", "rb") as f:
+        reader = make_reader(f)
+        try:
+            some = list(reader.iter_messages(topics=["/rapidadapt/evidence"], starting_at=ticks[100],
+                                             ending_before=ticks[200]))
+        except TypeError:  # mcap before the inclusive/exclusive names
+            some = list(reader.iter_messages(topics=["/rapidadapt/evidence"], start_time=ticks[100],
+                                             end_time=ticks[200]))
+    expected = [r for r in reference if r[0] == "/rapidadapt/evidence" and ticks[100] <= r[1] < ticks[200]]
+    assert [m.data for _, _, m in some] == [r[4] for r in expected] and expected
