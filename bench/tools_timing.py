@@ -45,6 +45,33 @@ def export_timing(ticks: int, repeats: int) -> None:
                   f"({path.stat().st_size / 1e6:.1f} MB); {_load()}")
 
 
+def control_ratio(repeats: int = 3) -> float:
+    """What two threads give on this machine right now for work that surely runs without the GIL
+    (hashlib's sha256 of 32 MiB): about 2 on an idle 2-core machine, less when it is shared."""
+    import hashlib
+    import threading
+
+    data = b"x" * (32 << 20)
+
+    def work(k: int) -> None:
+        for _ in range(k):
+            hashlib.sha256(data).digest()
+
+    ratios = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work(8)
+        one = time.perf_counter() - start
+        threads = [threading.Thread(target=work, args=(4,)) for _ in range(2)]
+        start = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        ratios.append(one / (time.perf_counter() - start))
+    return statistics.median(ratios)
+
+
 def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None) -> None:
     from rapidadapt.commands import sweep_command
 
@@ -61,6 +88,7 @@ def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None
                 sweep_command.run_all(specs, 2, "threads")
                 two.append(time.perf_counter() - start)
     ratios = [a / b for a, b in zip(one, two)]
+    print(f"control (sha256, no GIL): two threads {control_ratio():.2f}x one; {_load()}")
     print(f"sweep {scenario}: {seeds} runs of {specs[0]['duration_s']:g} s, {os.cpu_count()} cores; {_load()}")
     print(f"  --jobs 1                  median {statistics.median(one):.3f} s  (all: {', '.join(f'{w:.2f}' for w in one)})")
     print(f"  --backend threads --jobs 2 median {statistics.median(two):.3f} s  (all: {', '.join(f'{w:.2f}' for w in two)})")

@@ -1,11 +1,14 @@
 """`rapidadapt sweep SCENARIO|FILE --theta 1e-6,1e-4 --u 0.5,0.3 --rate 20,10 --criterion decision,observed
 --seeds 1,2,3`: the Cartesian grid of the values given (parameters not given keep the scenario's
-value), every point run for every seed, in parallel on all cores.
+value), every point run for every seed, in parallel on all cores (--backend processes, the
+default, or threads), or on a dask.distributed cluster (--backend dask [--scheduler tcp://HOST:PORT];
+see sweep_backends).
 
 Writes DIR/sweep.csv (one row per grid point x seed x switch), DIR/sweep_summary.csv (one row per
 grid point: median adaptation time over seeds and switches, fraction of switches adapted) and
 DIR/sweep.png (median adaptation time against the first swept parameter, one line per combination
 of the others). Each run depends only on its scenario and seed, so the tables do not depend on --jobs.
+The tables do not depend on --backend either.
 A time that never came within its period (or a figure that does not apply) is an empty cell."""
 from __future__ import annotations
 
