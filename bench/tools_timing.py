@@ -72,6 +72,33 @@ def control_ratio(repeats: int = 3) -> float:
     return statistics.median(ratios)
 
 
+def released_share(specs: list) -> float:
+    """The share of a sweep run's single-thread time spent inside ControlLoop.run_ticks, which
+    releases the GIL around the C++ loop (it holds it only to copy the log into numpy arrays)."""
+    from rapidadapt import _core as core
+    from rapidadapt.commands.sweep_backends import run_switches
+
+    original = core.ControlLoop.run_ticks
+    inside = [0.0]
+
+    def timed(self, ticks):  # type: ignore[no-untyped-def]
+        start = time.perf_counter()
+        try:
+            return original(self, ticks)
+        finally:
+            inside[0] += time.perf_counter() - start
+
+    core.ControlLoop.run_ticks = timed
+    try:
+        start = time.perf_counter()
+        for spec in specs:
+            run_switches(spec)
+        total = time.perf_counter() - start
+    finally:
+        core.ControlLoop.run_ticks = original
+    return inside[0] / total
+
+
 def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None) -> None:
     from rapidadapt.commands import sweep_command
 
@@ -89,6 +116,9 @@ def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None
                 two.append(time.perf_counter() - start)
     ratios = [a / b for a, b in zip(one, two)]
     print(f"control (sha256, no GIL): two threads {control_ratio():.2f}x one; {_load()}")
+    share = released_share(specs[:4])
+    print(f"share of a run's time inside run_ticks (GIL released): {share:.0%}, so two threads can give at most "
+          f"{min(2.0, 1.0 / max(1e-9, 1.0 - share)):.2f}x")
     print(f"sweep {scenario}: {seeds} runs of {specs[0]['duration_s']:g} s, {os.cpu_count()} cores; {_load()}")
     print(f"  --jobs 1                  median {statistics.median(one):.3f} s  (all: {', '.join(f'{w:.2f}' for w in one)})")
     print(f"  --backend threads --jobs 2 median {statistics.median(two):.3f} s  (all: {', '.join(f'{w:.2f}' for w in two)})")
