@@ -202,8 +202,41 @@ class _Json:
             parts += ([","] if k else []) + [a]
         return parts + ["]"]
 
-    def join(self, parts: list[Any]) -> Any:
-        return self.pc.binary_join_element_wise(*parts, "")
+    def join(self, parts: list[Any]) -> "_Parts":
+        return _Parts(parts)
+
+
+class _Parts:
+    """A JSON message of every tick as its pieces (literal text and columns of text), joined only
+    once, straight into the MCAP records (one pass over the bytes)."""
+
+    def __init__(self, parts: list[Any]) -> None:
+        merged: list[Any] = []
+        for part in parts:  # adjacent literals as one
+            if isinstance(part, str) and merged and isinstance(merged[-1], str):
+                merged[-1] += part
+            else:
+                merged.append(part)
+        self.parts = merged
+
+    def joined(self) -> Any:
+        import pyarrow.compute as pc
+
+        return pc.binary_join_element_wise(*self.parts, "")
+
+    def lengths(self, n: int) -> np.ndarray:
+        import pyarrow.compute as pc
+
+        total = np.zeros(n, dtype=np.int64)
+        for part in self.parts:
+            total += len(part.encode()) if isinstance(part, str) else pc.binary_length(part).to_numpy()
+        return total
+
+    def binary(self) -> list[Any]:
+        import pyarrow as pa
+
+        return [pa.scalar(p.encode(), pa.large_binary()) if isinstance(p, str) else p.cast(pa.large_binary())
+                for p in self.parts]
 
 
 def _messages(columns: Mapping[str, np.ndarray], bins: int, index: list[int], start: float, end: float,
@@ -295,7 +328,7 @@ def _add_bulk(writer: Any, channels: list[int], ns: np.ndarray, data: list[Any],
     statistics = getattr(writer, "_Writer__statistics", None)
     builder = getattr(writer, "_Writer__chunk_builder", None)
     if not bulk or finalize is None or statistics is None or builder is None:
-        items = [d.to_pylist() for d in data]
+        items = [d.joined().to_pylist() for d in data]
         sequence = [0] * len(channels)
         for k, t in enumerate(ns.tolist()):
             for c, channel in enumerate(channels):
@@ -306,19 +339,20 @@ def _add_bulk(writer: Any, channels: list[int], ns: np.ndarray, data: list[Any],
     empty = pa.scalar(b"", pa.large_binary())  # 64-bit offsets: a log of any length
     sizes = np.zeros((n, len(channels)), dtype=np.int64)
     parts = []
-    for c, (channel, payload, mask) in enumerate(zip(channels, data, masks)):
-        payload = payload.cast(pa.large_binary())
-        lengths = pc.binary_length(payload).to_numpy().astype(np.int64)
+    for c, (channel, message, mask) in enumerate(zip(channels, data, masks)):
+        lengths = message.lengths(n)
         header = np.zeros(n, dtype=_RECORD)
         header["op"], header["length"], header["channel"] = 0x05, lengths + 22, channel
         header["sequence"] = np.maximum(np.cumsum(mask) - 1, 0)
         header["log_time"], header["publish_time"] = ns, ns
         head = pa.Array.from_buffers(pa.binary(_RECORD.itemsize), n, [None, pa.py_buffer(header.tobytes())])
         head = head.cast(pa.large_binary())
-        if not mask.all():
+        if mask.all():
+            parts += [head, *message.binary()]
+        else:
             keep = pa.array(mask)
-            head, payload = pc.if_else(keep, head, empty), pc.if_else(keep, payload, empty)
-        parts += [head, payload]
+            payload = message.joined().cast(pa.large_binary())
+            parts += [pc.if_else(keep, head, empty), pc.if_else(keep, payload, empty)]
         sizes[:, c] = np.where(mask, lengths + 9 + 22, 0)
     ticks = pc.binary_join_element_wise(*parts, empty)  # every tick's records, back to back
     values = ticks.buffers()[2]
