@@ -138,8 +138,11 @@ class RapidAdaptEnv(gymnasium.Env):
             belief = np.asarray(learner.posterior(world.states()), dtype=np.float64)
         else:
             belief = prior.copy()
-        return {"time": 0.0, "pose": np.asarray(world.pose(), dtype=np.float64), "prior": prior, "belief": belief,
-                "collisions": 0}
+        # the keys of a step's info, before any tick: nothing demonstrated, decided or kept yet
+        return {"time": 0.0, "pose": np.asarray(world.pose(), dtype=np.float64), "demonstration": -1, "intended": -1,
+                "alternative": -1, "teaching": False, "prior": prior, "belief": belief,
+                "predicted": int(np.argmax(belief)), "prior_kept": False,
+                "kept": np.zeros(world.sensor_count, dtype=bool), "collisions": 0}
 
     # --- the Gymnasium API ---------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:

@@ -53,6 +53,7 @@ def test_a_step_is_the_loops_tick_driven_by_the_action():
     env = gymnasium.make("rapidadapt/PolicyStatic-v0", max_episode_steps=None).unwrapped
     obs, info = env.reset(seed=5)
     np.testing.assert_array_equal(obs, reference["ranges"][0].astype(np.float32))
+    reset_keys = set(info)
     total = 0.0
     for k in range(len(reference["time"])):
         obs, reward, terminated, truncated, info = env.step(int(reference["command"][k]))
@@ -64,6 +65,7 @@ def test_a_step_is_the_loops_tick_driven_by_the_action():
         assert info["demonstration"] == reference["demonstrated"][k] == reference["command"][k]
         assert info["intended"] == reference["intended"][k] and info["predicted"] == reference["predicted"][k]
         assert info["prior_kept"] == reference["prior_kept"][k]
+        assert set(info) == reset_keys
         if k + 1 < len(reference["time"]):
             np.testing.assert_array_equal(obs, reference["ranges"][k + 1].astype(np.float32))
     assert total == len(reference["time"])  # agreeing with the user on every tick
