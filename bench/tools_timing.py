@@ -1,7 +1,7 @@
 """Timings for issue 17 (not a bench_*.py module, no test runs it; it asserts nothing):
 
     python bench/tools_timing.py export [--ticks 72000]   # rapidadapt export of one hour at 20 Hz
-    python bench/tools_timing.py sweep  [--seeds 16] [--repeats 3] [--scenario S]
+    python bench/tools_timing.py sweep  [--seeds 16] [--repeats 3] [--scenario S] [--run-spec]
                                         # sweep runs on --jobs 1 against --backend threads --jobs 2
 
 `export` makes a run folder of `--ticks` ticks of policy_static (rapidadapt run), then times
@@ -99,8 +99,13 @@ def released_share(specs: list) -> float:
     return inside[0] / total
 
 
-def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None) -> None:
-    from rapidadapt.commands import sweep_command
+def sweep_timing(scenario: str, seeds: int, repeats: int, duration: float | None, run_spec: bool = False) -> None:
+    from rapidadapt.commands import sweep_backends, sweep_command
+
+    if run_spec:  # the sweep's runs as before issue 17: runs.run_spec, CPTs sampled in Python 4 times a second
+        from rapidadapt.experiments import runs
+
+        sweep_backends.run_switches = lambda spec: runs.run_spec(spec).switches  # type: ignore[assignment]
 
     specs = [spec for _, _, spec in sweep_command.build_specs(scenario, [{}], list(range(1, seeds + 1)), duration)]
     sweep_command.run_all(specs[:2], 2, "threads")  # warm-up (imports, first allocations)
@@ -137,11 +142,12 @@ def main() -> int:
     s.add_argument("--seeds", type=int, default=16)
     s.add_argument("--repeats", type=int, default=3)
     s.add_argument("--duration", type=float, default=None)
+    s.add_argument("--run-spec", action="store_true", help="time the runs as runs.run_spec does them (before issue 17)")
     args = parser.parse_args()
     if args.what == "export":
         export_timing(args.ticks, args.repeats)
     else:
-        sweep_timing(args.scenario, args.seeds, args.repeats, args.duration)
+        sweep_timing(args.scenario, args.seeds, args.repeats, args.duration, args.run_spec)
     return 0
 
 
