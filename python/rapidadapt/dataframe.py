@@ -4,7 +4,8 @@ One column per scalar field and one per element of an array field, named as in `
 (``runs.log_columns``): ``time``, ``x, y, theta`` (pose), ``range0..n-1``, ``state0..n-1``,
 ``command``, ``demonstrated``, ``intended``, ``alternative``, ``teaching``, ``prior_kept``,
 ``prior_change``, ``kept0..n-1``, ``change0..n-1``, ``prior0..m-1``, ``belief0..m-1``,
-``predicted``, ``action``, ``collisions`` (design.md §7, "The log"), with these dtypes:
+``predicted``, ``action``, ``collisions`` (design.md §7, "The log"), and ``asked``, ``ask_reason``
+in the logs of runs with an ask rule (design.md §4.12), with these dtypes:
 
 =====================================================  ========  =====================================
 columns                                                dtype     meaning of special values
@@ -12,8 +13,8 @@ columns                                                dtype     meaning of spec
 time, x, y, theta, range*, prior_change, change*,      float64   NaN: not evaluated (no datum)
 prior*, belief*
 state*, command, demonstrated, intended, alternative,  int32     -1: none
-predicted, action
-teaching, prior_kept, kept*                            bool
+predicted, action, ask_reason
+teaching, prior_kept, kept*, asked                     bool
 collisions                                             int64     cumulative count
 =====================================================  ========  =====================================
 
@@ -33,8 +34,8 @@ from .experiments import runs
 LogLike = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 
 _FLOAT_FIELDS = ("time", "pose", "ranges", "prior_change", "change", "prior", "belief")
-_INT_FIELDS = ("states", "command", "demonstrated", "intended", "alternative", "predicted", "action")
-_BOOL_FIELDS = ("teaching", "prior_kept", "kept")
+_INT_FIELDS = ("states", "command", "demonstrated", "intended", "alternative", "predicted", "action", "ask_reason")
+_BOOL_FIELDS = ("teaching", "prior_kept", "kept", "asked")
 _INT64_FIELDS = ("collisions",)
 
 

@@ -16,7 +16,8 @@ topic                       schema                count  content
 /robot/scan                 foxglove.LaserScan    N      the range sensors (see below)
 /rapidadapt/behavior        rapidadapt.Behavior   N      command, demonstrated, intended, alternative,
                                                          teaching, predicted, action (+ names),
-                                                         collisions, states, ranges (sensor order)
+                                                         collisions, states, ranges (sensor order);
+                                                         asked, ask_reason with an ask rule
 /rapidadapt/belief          rapidadapt.Belief     N      prior P(B) and Bel(B | s)
 /rapidadapt/evidence        rapidadapt.Evidence   T      for each datum: demonstrated, prior_kept,
                                                          prior_change, kept[i], change[i] (kept or
@@ -105,7 +106,9 @@ SCHEMAS: dict[str, bytes] = {
         "timestamp": _TIME, "command": {"type": "integer"}, "demonstrated": {"type": "integer"},
         "intended": {"type": "integer"}, "alternative": {"type": "integer"}, "teaching": {"type": "boolean"},
         "predicted": {"type": "integer"}, "action": {"type": "integer"}, "action_name": {"type": "string"},
-        "collisions": {"type": "integer"}, "states": _INTEGERS, "ranges": _NUMBERS}),
+        "collisions": {"type": "integer"}, "states": _INTEGERS, "ranges": _NUMBERS,
+        "asked": {"type": "boolean", "description": "the robot asked (runs with an ask rule only)"},
+        "ask_reason": {"type": "integer", "description": "0 none, 1 unfamiliar, 2 ambiguous, 3 contradicted"}}),
     "rapidadapt.Belief": _schema("rapidadapt.Belief", "The learner's prior P(B) and Bel(B | s) after the tick", {
         "timestamp": _TIME, "prior": _NUMBERS, "belief": _NUMBERS}),
     "rapidadapt.Evidence": _schema("rapidadapt.Evidence", "One datum offered to the evidence stores: kept or "
@@ -268,7 +271,10 @@ def _messages(columns: Mapping[str, np.ndarray], bins: int, index: list[int], st
     behavior += [',"teaching":', j.text(columns["teaching"]), ',"predicted":', j.text(columns["predicted"]),
                  ',"action":', j.text(action), ',"action_name":"', j.text(action_names.astype(str)), '","collisions":',
                  j.text(columns["collisions"]), ',"states":', *j.list([j.text(columns[c]) for c in _columns(columns, "state")]),
-                 ',"ranges":', *j.list(ranges), "}"]
+                 ',"ranges":', *j.list(ranges)]
+    if "asked" in columns and "ask_reason" in columns:  # runs with an ask rule (design.md §4.12)
+        behavior += [',"asked":', j.text(columns["asked"]), ',"ask_reason":', j.text(columns["ask_reason"])]
+    behavior.append("}")
     belief = [*stamp, '"prior":', *j.list([j.text(columns[c]) for c in _columns(columns, "prior")]),
               ',"belief":', *j.list([j.text(columns[c]) for c in _columns(columns, "belief")]), "}"]
     taught = columns["demonstrated"] >= 0

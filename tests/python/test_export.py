@@ -165,3 +165,20 @@ def test_mcap_in_many_chunks_and_message_by_message_holds_the_same_messages(run_
                                              end_time=ticks[200]))
     expected = [r for r in reference if r[0] == "/rapidadapt/evidence" and ticks[100] <= r[1] < ticks[200]]
     assert [m.data for _, _, m in some] == [r[4] for r in expected] and expected
+
+
+def test_a_run_with_an_ask_rule_keeps_asked_and_its_reason(tmp_path, capsys):
+    import rapidadapt as ra
+
+    out = tmp_path / "ask"
+    assert main(["run", "policy_static", "--ask", "--seed", "2", "--duration", "20", "--no-plots", "--out", str(out)]) == 0
+    capsys.readouterr()
+    df = ra.to_dataframe(out)
+    assert df["asked"].dtype == bool and df["ask_reason"].dtype == np.int32 and df["asked"].any()
+    path = export.export(out, "mcap")
+    with open(path, "rb") as f:
+        behavior = [json.loads(m.data) for _, c, m in make_reader(f).iter_messages(topics=["/rapidadapt/behavior"])]
+    assert [b["asked"] for b in behavior] == df["asked"].tolist()
+    assert [b["ask_reason"] for b in behavior] == df["ask_reason"].tolist()
+    table = pd.read_parquet(export.export(out, "parquet"))
+    assert table["asked"].tolist() == df["asked"].tolist()

@@ -1,5 +1,8 @@
 """`rapidadapt sweep --backend processes|threads|dask`: the same bytes from every backend and --jobs;
 the dask backend against a LocalCluster this test starts (loopback only)."""
+import dataclasses
+import math
+
 import pytest
 
 from rapidadapt.cli import main
@@ -55,7 +58,7 @@ class _nothing:
 
 @pytest.mark.parametrize("name, overrides", [
     ("policy_static", {"duration_s": 90}),
-    ("policy_static", {"duration_s": 70.3, "rate_hz": 10}),
+    ("policy_static", {"duration_s": 130.3, "rate_hz": 10}),
     ("policy_dynamic", {"duration_s": 150, "rate_hz": 13}),
     ("preference_corridor", {"duration_s": 100}),
 ])
@@ -65,4 +68,11 @@ def test_the_sweeps_run_gives_run_specs_measures(name, overrides):
     from rapidadapt.experiments import runs
 
     spec = runs.with_overrides(runs.load_spec(name), seed=3, **overrides)
-    assert run_switches(spec) == runs.run_spec(spec).switches
+    fast, reference = run_switches(spec), runs.run_spec(spec).switches
+    assert len(fast) == len(reference) > 0
+
+    def same(a, b):  # NaN (a measure that does not apply) equals NaN
+        return a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+
+    for f, r in zip(fast, reference):
+        assert all(same(a, b) for a, b in zip(dataclasses.astuple(f), dataclasses.astuple(r))), (f, r)
