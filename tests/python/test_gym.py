@@ -38,7 +38,8 @@ def test_spaces():
     assert env.observation_space.shape == (8,) and env.observation_space.dtype == np.float32
     assert float(env.observation_space.high[0]) == 5.0
     discrete = gymnasium.make("rapidadapt/PolicyStaticDiscrete-v0").unwrapped
-    assert list(discrete.observation_space.nvec) == [2] * 8
+    world = ra.scenario("policy_static").world  # the scenario's discretizer: near, mid, far
+    assert list(discrete.observation_space.nvec) == [world.discretizer.cardinality(i) for i in range(8)]
     obs, info = discrete.reset(seed=1)
     assert obs.dtype == np.int64 and obs in discrete.observation_space and info["belief"].shape == (3,)
     same = gymnasium.make("rapidadapt/PolicyStatic-v0", observation="states").unwrapped

@@ -341,3 +341,19 @@ def test_sigint_ends_the_session_cleanly(tmp_path, pygame):
     assert summary["teach"]["ended"] == "signal" and summary["ticks"] > 0
     assert len(runs.read_log_csv(out / "log.csv")["time"]) == summary["ticks"]
     assert ra.load_model(str(out / "learner.ckpt")).behaviors == 3
+
+
+@pytest.mark.parametrize("policy", ["avoid", "approach"])
+def test_the_default_learner_keeps_what_a_person_taught(policy):
+    """README ("What the robot keeps of what you taught"): with policy_static's own learner (the
+    state learner), 60 s of the levels policy held by a person, then 60 s hands off: the robot
+    does what was taught on every hands-off tick."""
+    for seed in (1, 2):
+        s = Session(_spec(duration_s=120, seed=seed))
+        wanted = []
+        while not s.done:
+            wanted.append(ra.PolicyTeacher.act_levels(policy, [int(x) for x in s.world.states()]))
+            s.tick(wanted[-1] if s.ticks < 1200 else None)
+        action = np.array([int(r["action"][0]) for r in s.rows])
+        assert s.learner.kind == "state"
+        assert np.mean(action[1200:] == np.array(wanted[1200:])) >= 0.95

@@ -207,7 +207,7 @@ class Window:
             y = self._text(f"last datum: {behavior_label(int(d['demonstrated']))} at {float(d['time']):.2f} s",
                            x, y, self.font, (180, 190, 210))
             y = self._text(f"  prior P(B): {verdict}", x, y, self.font, (120, 230, 120) if kept else (230, 140, 120))
-            if "kept" in d and np.size(d["kept"]) and s.spec["learner"]["kind"] == "policy":
+            if "kept" in d and np.size(d["kept"]) and s.spec["learner"]["kind"] in ("policy", "state"):
                 ks = np.asarray(d["kept"], dtype=bool)
                 cells = " ".join("K" if k else "." for k in ks)
                 y = self._text(f"  sensors S1..S{ks.size}: {cells}  ({int(ks.sum())} kept)", x, y, self.small)
@@ -221,6 +221,9 @@ class Window:
                 sizes = [len(learner.store(i, d_)) if d_ < states[i] else 0 for i in range(learner.sensors)]
                 tag = "near" if d_ == 0 else "far " if d_ == 1 and max(states) == 2 else f"d{d_}  "
                 y = self._text(f"  {tag} " + " ".join(f"{n:3d}" for n in sizes), x, y, self.small)
+        elif s.spec["learner"]["kind"] == "state":
+            y = self._text(f"  states held {learner.states_held} ({learner.fresh_states} of this policy)", x, y, self.small)
+            y = self._text(f"  all stores {learner.stored:g}   policy changes seen {len(learner.changes)}", x, y, self.small)
         else:
             counts = learner.counts()
             y = self._text(f"  {len(learner.store)} data: " + ", ".join(
