@@ -216,7 +216,10 @@ void bind_learner_contract(py::module_& m) {
       .def_property_readonly("sensor_states", &Learner::sensor_states, "States per sensor; empty: no sensor model.")
       .def_property_readonly("kind", [](const Learner& l) { return learner_kind(l); },
                              "The learner's kind as a scenario names it: 'preference', 'policy' or 'state'.")
-      .def_property_readonly("stored", &Learner::stored, "Data kept by all of the learner's stores.");
+      .def_property_readonly("stored", &Learner::stored, "Data kept by all of the learner's stores.")
+      .def_property_readonly("behaviors", &Learner::behaviors, "m, the number of behaviors.")
+      .def_property_readonly("sensors", &Learner::sensors, "Sensors of the sensor model (0: none).")
+      .def_property_readonly("rule", &Learner::rule, "The keeping rule of the learner's stores.");
 }
 
 void bind_preference(py::module_& m) {
@@ -231,8 +234,6 @@ void bind_preference(py::module_& m) {
       .def("counts", [](const PreferenceLearner& l) { return Eigen::VectorXd(l.counts()); })
       .def("choice", &PreferenceLearner::choice)
       .def_property_readonly("store", &PreferenceLearner::store, py::return_value_policy::reference_internal)
-      .def_property_readonly("behaviors", &PreferenceLearner::behaviors)
-      .def_property_readonly("rule", [](const PreferenceLearner& l) { return l.store().rule(); })
       .def(py::pickle([](const PreferenceLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<PreferenceLearner>))
       .def("__repr__", [](const PreferenceLearner& l) {
         return "PreferenceLearner(m=" + std::to_string(l.behaviors()) + ", rule=" + describe(l.store().rule()) + ")";
@@ -307,11 +308,6 @@ void bind_policy(py::module_& m) {
            "The behavior network B -> S1..Sn with the current prior and CPTs, as a BeliefNetwork.")
       .def("store", &PolicyLearner::store, py::arg("i"), py::arg("d"), py::return_value_policy::reference_internal)
       .def_property_readonly("prior_store", &PolicyLearner::prior_store, py::return_value_policy::reference_internal)
-      .def_property_readonly("stored", &PolicyLearner::stored)
-      .def_property_readonly("behaviors", &PolicyLearner::behaviors)
-      .def_property_readonly("sensors", &PolicyLearner::sensors)
-      .def_property_readonly("sensor_states", &PolicyLearner::sensor_states)
-      .def_property_readonly("rule", &PolicyLearner::rule)
       .def(py::pickle([](const PolicyLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<PolicyLearner>))
       .def("__repr__", [](const PolicyLearner& l) {
         return "PolicyLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
@@ -410,11 +406,6 @@ void bind_state_learner(py::module_& m) {
       .def_property_readonly("observations", &StateLearner::observations)
       .def_property_readonly("changes", &StateLearner::changes, "Observation counts at which changes were declared (last 64).")
       .def_property_readonly("config", &StateLearner::config)
-      .def_property_readonly("stored", &StateLearner::stored, "Data kept by all state stores.")
-      .def_property_readonly("behaviors", &StateLearner::behaviors)
-      .def_property_readonly("sensors", &StateLearner::sensors)
-      .def_property_readonly("sensor_states", &StateLearner::sensor_states)
-      .def_property_readonly("rule", &StateLearner::rule)
       .def(py::pickle([](const StateLearner& l) { return py::bytes(checkpoint_text(l)); }, &unpickled<StateLearner>))
       .def("__repr__", [](const StateLearner& l) {
         return "StateLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
