@@ -61,7 +61,9 @@ def distribution_version(dist: str) -> str:
 def versions() -> list[tuple[str, str]]:
     try:
         import rapidadapt
-        ours = f"{rapidadapt.__version__} ({os.path.dirname(rapidadapt.__file__)})"
+        # where it was imported from, without the machine's absolute path
+        where = "installed package" if "site-packages" in rapidadapt.__file__ else "source checkout (PYTHONPATH)"
+        ours = f"{rapidadapt.__version__} ({where})"
     except ImportError as e:
         ours = f"not importable: {e}"
     return [("rapidadapt", ours)] + [(dist, distribution_version(dist)) for _, dist in ANCHORS]
