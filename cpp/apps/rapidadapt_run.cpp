@@ -110,11 +110,11 @@ std::vector<std::string> option_names(const CLI::App& app) {
 std::string usage_message(const CLI::ParseError& e, const CLI::App& app, int argc, char** argv) {
   std::string message = e.what();
   if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    const std::vector<std::string> names = option_names(app);
     for (int i = 1; i < argc; ++i) {
       std::string word = argv[i];
       if (word.rfind("--", 0) != 0) continue;
       word = word.substr(0, word.find('='));
-      const auto names = option_names(app);
       if (std::find(names.begin(), names.end(), word) == names.end()) message += rapidadapt::did_you_mean(word, names);
     }
   }

@@ -95,11 +95,6 @@ void ControlLoop::set_ask_rule(AskRule* rule) {
 
 void ControlLoop::tick() {
   const int* states = world_.states().data();
-  std::optional<int> command, datum;
-  if (!ask_) {
-    command = teacher_.command(world_.time(), world_);
-    datum = teacher_.last_demonstration();
-  }
   const Eigen::Index row = log_.next_row();
   log_.time[row] = world_.time();
   const Pose pose = world_.pose();
@@ -117,9 +112,9 @@ void ControlLoop::tick() {
     log_.asked[row] = d.ask;
     log_.ask_reason[row] = static_cast<int>(d.reason);
     teacher_.robot_request(d.ask, static_cast<int>(best_before_));
-    command = teacher_.command(world_.time(), world_);
-    datum = teacher_.last_demonstration();
   }
+  const std::optional<int> command = teacher_.command(world_.time(), world_);
+  const std::optional<int> datum = teacher_.last_demonstration();
   if (datum) {
     observe(states, *datum, row);
   } else {
