@@ -260,3 +260,12 @@ def test_readme_sentences_match_the_logs(results):
         else:
             assert max(row[1] for row in literal["prior"]) < 0.5
     assert "gives the same times as ours at Δ = 0.5" in readme
+
+
+def test_readme_policy_rows_are_the_generated_ones(results):
+    """The README's policy rows are written by `python -m rapidadapt.experiments.policy readme
+    RESULTS` from the run's figures.json, not typed: the README holds exactly that block."""
+    from rapidadapt.experiments import policy
+
+    out, _ = results
+    assert policy.readme_block(out) in (ROOT / "README.md").read_text()
