@@ -142,12 +142,12 @@ TEST_CASE("an asking teacher answers after its delay and only while asked; no al
     loop.run(2000);  // warm-up: Box2D's pools, the stores' first data, the quantile window
     const long before = rapidadapt::test::heap_allocations;
     loop.run(2000);
+    // Counted before anything of doctest's runs: CAPTURE and the expression decomposition allocate
+    // (the "3 allocations with the thesis gate" once reported were doctest's, not the loop's).
+    const long during = rapidadapt::test::heap_allocations - before;
     const std::string name = to_string(gate);
     CAPTURE(name);
-    // Known gap (issue 15 report): with the thesis gate a few allocations (3 in 2000 ticks) remain
-    // somewhere in the loop; the rule itself allocates nothing (the next test case).
-    if (gate == AskGate::thesis) WARN(rapidadapt::test::heap_allocations - before == 0);
-    else CHECK(rapidadapt::test::heap_allocations - before == 0);
+    CHECK(during == 0);
     // every datum came with a request, after the delay (2 ticks at 20 Hz), or as a correction
     const TickLog& log = loop.log();
     int taught = 0, asked = 0;
