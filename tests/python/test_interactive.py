@@ -117,3 +117,22 @@ def test_interactive_measures_and_short_experiment(tmp_path):
     files = interactive.write_outputs(figures, tmp_path)
     assert all(f.exists() for f in files) and (tmp_path / "preference_corridor_asks.png").exists()
     assert figures["done_when"][0]["scenario"] == "preference_corridor"
+
+
+def test_readme_tables_are_what_reproduce_interactive_writes(tmp_path):
+    """The README's two tables of 'The robot that asks' are the report's, from a full run."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    done = subprocess.run([sys.executable, "-m", "rapidadapt", "reproduce", "interactive", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    report = (tmp_path / "interactive" / "report.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = readme[readme.index("## The robot that asks"):]
+    tables = re.findall(r"(\| scenario \|.*?)\n\n", report + "\n\n", re.S)
+    assert len(tables) == 2
+    for table in tables:
+        assert table in section
