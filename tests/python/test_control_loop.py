@@ -101,6 +101,7 @@ class TableLearner:
     def __init__(self):
         self.table: dict[tuple[int, ...], int] = {}
         self.observed = 0
+        self.returned: list[bool] = []
         self.acted: list[int] = []
 
     def observe(self, states, b):
@@ -108,6 +109,7 @@ class TableLearner:
         changed = self.table.get(key) != b
         self.table[key] = b
         self.observed += 1
+        self.returned.append(changed)
         return changed  # the log's "kept"
 
     def posterior(self, states):
@@ -141,7 +143,8 @@ def test_a_python_learner_drives_the_loop():
     # and where the state had been taught, that was the taught behavior (Bel one-hot)
     assert (log["belief"][teaching].max(axis=1) == 1.0).all()
     np.testing.assert_allclose(log["belief"].sum(axis=1), 1.0)
-    assert set(np.unique(log["prior_kept"][teaching])) <= {False, True}
+    assert log["prior_kept"][teaching].tolist() == learner.returned  # what observe() returned is the log's verdict
+    assert 0 < sum(learner.returned) < len(learner.returned)
     assert np.isnan(log["prior"]).all()  # no prior() method: logged as NaN
 
 
