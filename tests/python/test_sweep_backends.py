@@ -60,6 +60,7 @@ class _nothing:
     ("policy_static", {"duration_s": 90}),
     ("policy_static", {"duration_s": 130.3, "rate_hz": 10}),
     ("policy_dynamic", {"duration_s": 150, "rate_hz": 13}),
+    ("policy_static_thesis", {"duration_s": 90}),   # the per-proposition learner; the others: the state learner
     ("preference_corridor", {"duration_s": 100}),
 ])
 def test_the_sweeps_run_gives_run_specs_measures(name, overrides):

@@ -81,7 +81,7 @@ def _dask(task: Task, payloads: Sequence[Any], jobs: int, scheduler: str | None,
 def run_switches(spec: Mapping[str, Any], samples_per_s: float = 4.0) -> list[Any]:
     """The switch measures of one run: ``runs.run_spec(spec).switches``, computed with less Python.
 
-    For a policy learner run_spec stops the loop samples_per_s times a simulated second to sample
+    For a learner with a sensor model (policy, state) run_spec stops the loop samples_per_s times a simulated second to sample
     the CPTs and store sizes for plots; a sweep needs only the stored data at the end of each
     period, i.e. at the end of the sampling chunk holding the period's last tick. This runs the
     loop straight to those points, so nearly all the time is spent in C++ without the GIL (the
@@ -89,8 +89,8 @@ def run_switches(spec: Mapping[str, Any], samples_per_s: float = 4.0) -> list[An
     from ..experiments import runs
     from .. import _core as core
 
-    if spec["learner"]["kind"] != "policy":
-        return runs.run_spec(spec, samples_per_s=samples_per_s).switches  # one run of the loop already
+    if spec["learner"]["kind"] not in ("policy", "state"):  # no sensor model: run_spec is one run already
+        return runs.run_spec(spec, samples_per_s=samples_per_s).switches
     rate = float(spec["rate_hz"])
     ticks = int(round(float(spec["duration_s"]) * rate))
     if ticks == 0:
