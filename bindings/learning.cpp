@@ -318,20 +318,28 @@ void bind_policy(py::module_& m) {
 
 void bind_state_learner(py::module_& m) {
   py::class_<StateLearnerConfig>(m, "StateLearnerConfig",
-                                 "Sizes of a StateLearner: capacity (states held at most), change_states (distinct "
-                                 "contradicted states that declare a policy change) within change_window observations.")
-      .def(py::init([](int capacity, int change_states, int change_window) {
-             StateLearnerConfig c{capacity, change_states, change_window};
+                                 "Sizes of a StateLearner (design.md §4.11): capacity (states held at most), change_states "
+                                 "(distinct contradicted states that declare a policy change) within change_window "
+                                 "observations, modes (policies remembered at once) and recall_states (distinct states "
+                                 "where another mode was right and the answer wrong that switch back to it) and merge_states "
+                                 "(states two modes must share, all agreeing, to be taken as one policy).")
+      .def(py::init([](int capacity, int change_states, int change_window, int modes, int recall_states, int merge_states) {
+             StateLearnerConfig c{capacity, change_states, change_window, modes, recall_states, merge_states};
              c.validate();
              return c;
            }),
-           py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200)
+           py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200, py::arg("modes") = 4,
+           py::arg("recall_states") = 2, py::arg("merge_states") = 8)
       .def_readonly("capacity", &StateLearnerConfig::capacity)
       .def_readonly("change_states", &StateLearnerConfig::change_states)
       .def_readonly("change_window", &StateLearnerConfig::change_window)
+      .def_readonly("modes", &StateLearnerConfig::modes)
+      .def_readonly("recall_states", &StateLearnerConfig::recall_states)
+      .def_readonly("merge_states", &StateLearnerConfig::merge_states)
       .def("__repr__", [](const StateLearnerConfig& c) {
         return "StateLearnerConfig(capacity=" + std::to_string(c.capacity) + ", change_states=" + std::to_string(c.change_states) +
-               ", change_window=" + std::to_string(c.change_window) + ")";
+               ", change_window=" + std::to_string(c.change_window) + ", modes=" + std::to_string(c.modes) +
+               ", recall_states=" + std::to_string(c.recall_states) + ", merge_states=" + std::to_string(c.merge_states) + ")";
       });
 
   auto states_of = [](const StateLearner& l, const py::handle& states) {
@@ -344,9 +352,12 @@ void bind_state_learner(py::module_& m) {
   };
   py::class_<StateLearner, Learner>(
       m, "StateLearner",
-      "The state-keyed policy learner (design.md §4.11): one evidence store per visited discretized state, change "
-      "detection (contradicted labels in change_states distinct states within change_window observations) that cuts "
-      "every store to its newest datum, and a nearest-state generalizer over the states taught since the last change.")
+      "The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence store per "
+      "remembered policy (mode); change detection (contradicted labels in change_states distinct states within "
+      "change_window observations, or another mode right where the answer was wrong in recall_states states) that "
+      "switches to the mode that explains the recent surprises, else to a new one; and a generalizer for states the "
+      "current mode was not taught (nearest taught states, or their vote mapped through the previous policy, "
+      "whichever has been right more often lately).")
       .def(py::init<int, std::vector<int>, KeepingRule, StateLearnerConfig>(), py::arg("m"), py::arg("sensor_states"),
            py::arg("rule") = KeepingRule{SignificanceConfig{}}, py::arg("config") = StateLearnerConfig{})
       .def("observe", [states_of](StateLearner& l, const py::handle& states, int b) { return l.observe(states_of(l, states).data(), b); },
@@ -380,7 +391,7 @@ void bind_state_learner(py::module_& m) {
              l.posterior(states_of(l, states).data(), out.data());
              return out;
            },
-           py::arg("states"), "Bel(B | s): the state's store if fresh, else the nearest fresh states' vote, else stale, else uniform.")
+           py::arg("states"), "Bel(B | s): the current mode's store of s, else the generalizer, else the previous mode's answer, else uniform.")
       .def("posterior_batch",
            [](const StateLearner& l, const py::handle& states) {
              const RowMatrixXi s = int_matrix(states, "states");
@@ -392,17 +403,32 @@ void bind_state_learner(py::module_& m) {
            py::arg("states"))
       .def("act", [states_of](const StateLearner& l, const py::handle& states) { return l.act(states_of(l, states).data()); },
            py::arg("states"), "argmax Bel(B | s), the lowest index on ties.")
-      .def("label", [states_of](const StateLearner& l, const py::handle& s) { return l.label(states_of(l, s).data()); },
-           py::arg("states"), "The label held for s (-1: no slot).")
+      .def("label",
+           [states_of](const StateLearner& l, const py::handle& s, std::optional<int> mode) {
+             return mode ? l.label_in(states_of(l, s).data(), *mode) : l.label(states_of(l, s).data());
+           },
+           py::arg("states"), py::arg("mode") = py::none(), "The label the current mode (or mode) holds for s (-1: none).")
       .def("is_fresh", [states_of](const StateLearner& l, const py::handle& s) { return l.is_fresh(states_of(l, s).data()); },
-           py::arg("states"), "True if s was taught since the last declared change.")
+           py::arg("states"), "True if the current mode holds a label for s.")
       .def("source", [states_of](const StateLearner& l, const py::handle& s) { return l.source(states_of(l, s).data()); },
-           py::arg("states"), "How posterior(s) answers: 0 fresh slot, 1 generalizer, 2 stale slot, 3 uniform.")
+           py::arg("states"), "How posterior(s) answers: 0 the current mode's store, 1 nearest states, 2 nearest states "
+           "mapped through the previous policy, 3 the previous mode, 4 uniform.")
+      .def("experts",
+           [states_of](const StateLearner& l, const py::handle& s) {
+             int nearest = -1, mapped = -1;
+             l.experts(states_of(l, s).data(), nearest, mapped);
+             return py::make_tuple(nearest, mapped);
+           },
+           py::arg("states"), "The generalizer's experts' choices at s: (nearest, mapped); -1 where one has nothing to go on.")
       .def("key", [states_of](const StateLearner& l, const py::handle& s) { return l.key(states_of(l, s).data()); },
            py::arg("states"), "The mixed-radix index of s (sensor 0 most significant).")
       .def_property_readonly("states_held", &StateLearner::states_held, "Slots in use.")
-      .def_property_readonly("fresh_states", &StateLearner::fresh_states, "Slots taught since the last declared change.")
-      .def_property_readonly("epoch", &StateLearner::epoch, "Declared changes so far (the current epoch).")
+      .def_property_readonly("fresh_states", &StateLearner::fresh_states, "Slots with a label in the current mode.")
+      .def_property_readonly("mode", &StateLearner::mode, "The current mode (policy), in [0, modes).")
+      .def_property_readonly("previous_mode", &StateLearner::previous_mode, "The mode before the last change (-1: none).")
+      .def_property_readonly("change_count", &StateLearner::change_count, "Changes declared so far.")
+      .def_property_readonly("recall_count", &StateLearner::recall_count, "Changes that went back to a mode in use.")
+      .def_property_readonly("change_modes", &StateLearner::change_modes, "The mode each change switched to (last 64).")
       .def_property_readonly("observations", &StateLearner::observations)
       .def_property_readonly("changes", &StateLearner::changes, "Observation counts at which changes were declared (last 64).")
       .def_property_readonly("config", &StateLearner::config)
@@ -410,7 +436,7 @@ void bind_state_learner(py::module_& m) {
       .def("__repr__", [](const StateLearner& l) {
         return "StateLearner(m=" + std::to_string(l.behaviors()) + ", sensors=" + std::to_string(l.sensors()) +
                ", rule=" + describe(l.rule()) + ", states_held=" + std::to_string(l.states_held()) +
-               ", epoch=" + std::to_string(l.epoch()) + ")";
+               ", mode=" + std::to_string(l.mode()) + ", changes=" + std::to_string(l.change_count()) + ")";
       });
 }
 

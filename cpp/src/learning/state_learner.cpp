@@ -17,6 +17,9 @@ namespace rapidadapt {
 namespace {
 
 constexpr std::size_t kChangeHistory = 64;
+constexpr int kMaxModes = 64;
+// Expert scores forget with this factor per first visit (about the last 10 count).
+constexpr double kScoreDecay = 0.9;
 
 std::vector<int> checked_states(std::vector<int> states) {
   if (states.empty()) throw std::invalid_argument("sensor_states is empty: the state learner needs at least one sensor");
@@ -50,6 +53,15 @@ void StateLearnerConfig::validate() const {
   if (capacity > (1 << 24)) throw std::invalid_argument("StateLearner capacity = " + std::to_string(capacity) + " must be <= 16777216");
   if (change_states < 1) throw std::invalid_argument("StateLearner change_states = " + std::to_string(change_states) + " must be >= 1");
   if (change_window < 1) throw std::invalid_argument("StateLearner change_window = " + std::to_string(change_window) + " must be >= 1");
+  if (change_window > (1 << 24))
+    throw std::invalid_argument("StateLearner change_window = " + std::to_string(change_window) + " must be <= 16777216");
+  if (modes < 1 || modes > kMaxModes)
+    throw std::invalid_argument("StateLearner modes = " + std::to_string(modes) + " must be in [1, " + std::to_string(kMaxModes) + "]");
+  if (static_cast<long long>(capacity) * modes > (1LL << 26))
+    throw std::invalid_argument("StateLearner capacity x modes = " + std::to_string(static_cast<long long>(capacity) * modes) +
+                                " must be <= 67108864");
+  if (recall_states < 1) throw std::invalid_argument("StateLearner recall_states = " + std::to_string(recall_states) + " must be >= 1");
+  if (merge_states < 1) throw std::invalid_argument("StateLearner merge_states = " + std::to_string(merge_states) + " must be >= 1");
 }
 
 StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule rule, StateLearnerConfig config)
@@ -59,13 +71,17 @@ StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule ru
   radix_.assign(n, 1);
   for (std::size_t i = n - 1; i-- > 0;) radix_[i] = radix_[i + 1] * sensor_states_[i + 1];
   const auto cap = static_cast<std::size_t>(config_.capacity);
+  const auto cells = cap * static_cast<std::size_t>(config_.modes);
   keys_.assign(cap, -1);
-  stores_.assign(cap, EvidenceStore(m, rule));
-  labels_.assign(cap, -1);
-  newest_.assign(cap, -1);
-  epochs_.assign(cap, 0);
   last_.assign(cap, 0);
   slot_states_.assign(cap * n, 0);
+  stores_.assign(cells, EvidenceStore(m, rule));
+  labels_.assign(cells, -1);
+  newest_.assign(cells, -1);
+  mode_used_.assign(static_cast<std::size_t>(config_.modes), 0);
+  mode_used_[0] = 1;
+  mode_active_.assign(static_cast<std::size_t>(config_.modes), 0);
+  scores_.assign(2 * static_cast<std::size_t>(config_.modes), 1.0);
   std::size_t size = 2;
   while (size < 2 * cap) size *= 2;
   table_keys_.assign(size, -1);
@@ -73,8 +89,20 @@ StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule ru
   mask_ = size - 1;
   ring_keys_.assign(static_cast<std::size_t>(config_.change_states), -1);
   ring_ticks_.assign(static_cast<std::size_t>(config_.change_states), 0);
+  const auto window = static_cast<std::size_t>(config_.change_window);
+  surprise_keys_.assign(window, -1);
+  surprise_ticks_.assign(window, 0);
+  surprise_behaviors_.assign(window, -1);
+  hint_keys_.assign(window, -1);
+  hint_ticks_.assign(window, 0);
+  hint_modes_.assign(window, -1);
+  hint_surprise_.assign(window, 0);
   changes_.assign(kChangeHistory, 0);
+  change_modes_.assign(kChangeHistory, 0);
   votes_ = Eigen::VectorXd::Zero(m);
+  votes_prev_ = Eigen::VectorXd::Zero(m);
+  scratch_ = Eigen::VectorXd::Zero(m);
+  map_ = Eigen::MatrixXd::Zero(m, m);
   belief_ = Eigen::VectorXd::Zero(m);
   verdict_.sensors.resize(n);
   estimate_distribution(prior_store_.counts(), estimator_of(rule), prior_);
@@ -138,27 +166,28 @@ int StateLearner::take_slot(std::int64_t key) {
   int slot;
   if (used_ < config_.capacity) {
     slot = used_++;
-  } else {  // evict: the least recently visited stale slot, else the least recently visited slot
+  } else {  // evict: the least recently visited slot the current mode has no label for, else the least recent
     slot = 0;
     for (int s = 1; s < used_; ++s) {
-      const bool fresh_s = epochs_[s] == epoch_, fresh_best = epochs_[slot] == epoch_;
-      if (fresh_s < fresh_best || (fresh_s == fresh_best && last_[s] < last_[slot])) slot = s;
+      const bool known_s = labels_[at(s, current_)] >= 0, known_best = labels_[at(slot, current_)] >= 0;
+      if (known_s < known_best || (known_s == known_best && last_[s] < last_[slot])) slot = s;
     }
     table_erase(keys_[slot]);
-    stored_ -= stores_[slot].total();
-    stores_[slot].clear();
+    for (int q = 0; q < config_.modes; ++q) {
+      stored_ -= stores_[at(slot, q)].total();
+      stores_[at(slot, q)].clear();
+      labels_[at(slot, q)] = -1;
+      newest_[at(slot, q)] = -1;
+    }
   }
   keys_[slot] = key;
-  labels_[slot] = -1;
-  newest_[slot] = -1;
-  epochs_[slot] = epoch_;
   decode(key, &slot_states_[static_cast<std::size_t>(slot) * sensor_states_.size()]);
   table_insert(key, slot);
   return slot;
 }
 
-int StateLearner::compute_label(int slot) const {
-  const EvidenceStore& store = stores_[slot];
+int StateLearner::compute_label(std::size_t cell) const {
+  const EvidenceStore& store = stores_[cell];
   const Eigen::VectorXd& c = store.counts();
   if (!(c.sum() > 0.0)) return -1;
   const double top = c.maxCoeff();
@@ -174,7 +203,7 @@ int StateLearner::compute_label(int slot) const {
   for (auto it = data.rbegin(); it != data.rend(); ++it) {
     if (c[it->behavior] == top) return it->behavior;
   }
-  return newest_[slot] >= 0 && c[newest_[slot]] == top ? newest_[slot] : first;
+  return newest_[cell] >= 0 && c[newest_[cell]] == top ? newest_[cell] : first;
 }
 
 const LearnerVerdict& StateLearner::observe(const int* states, int b) {
@@ -188,107 +217,292 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
   int slot = find(k);
   if (slot < 0) slot = take_slot(k);
   last_[slot] = tick_;
-  const bool fresh = epochs_[slot] == epoch_;
-  const int before = labels_[slot];
-  EvidenceStore& store = stores_[slot];
+
+  // The answer the robot would have given, and the experts' (scored on the mode's first visits).
+  int nearest = -1, mapped = -1;
+  answer(states, slot, belief_.data(), nearest, mapped);
+  int predicted = 0;
+  for (int j = 1; j < behaviors(); ++j)
+    if (belief_[j] > belief_[predicted]) predicted = j;
+  const std::size_t cell = at(slot, current_);
+  const int before = labels_[cell];
+  if (before < 0 && nearest >= 0 && mapped >= 0) {
+    double* score = &scores_[2 * static_cast<std::size_t>(current_)];
+    score[0] = kScoreDecay * score[0] + (nearest == b ? 1.0 : 0.0);
+    score[1] = kScoreDecay * score[1] + (mapped == b ? 1.0 : 0.0);
+  }
+  if (predicted != b) note_surprise(k, b);
+
+  if (before >= 0 && before != b) {
+    if (note_contradiction(k)) declare_change(-1);
+  } else if (before < 0) {
+    // The most recently active other mode holding exactly b at s. Not the mode a change left
+    // within the last change_window observations: that contradiction is newer and stronger
+    // evidence than a hint (here the current mode had nothing to say); only a contradiction can
+    // undo it.
+    const bool just_left = change_count_ > 0 && tick_ - changes_[static_cast<std::size_t>(change_count_ - 1) % kChangeHistory] <
+                                                     config_.change_window;
+    int recalled = -1;
+    for (int q = 0; q < config_.modes; ++q) {
+      if (q == current_ || !mode_used_[q] || labels_[at(slot, q)] != b || (just_left && q == previous_)) continue;
+      if (recalled < 0 || mode_active_[q] > mode_active_[recalled]) recalled = q;
+    }
+    if (recalled >= 0) {
+      const int routes = note_recall(k, recalled, predicted != b);
+      // Where the answer was wrong, the hint asks for a recall (checked in declare_change);
+      // agreement alone only merges a mode that never disagrees with the current one.
+      if ((routes & 1) || ((routes & 2) && same_policy(current_, recalled, config_.merge_states))) declare_change(recalled);
+    }
+  }
+
+  const std::size_t learn = at(slot, current_);
+  EvidenceStore& store = stores_[learn];
   const double total_before = store.total();
   const Verdict v = store.offer(b);
   stored_ += store.total() - total_before;
-  newest_[slot] = b;
+  newest_[learn] = b;
+  labels_[learn] = compute_label(learn);
+  mode_active_[current_] = tick_;
   for (Verdict& s : verdict_.sensors) s = v;
-  labels_[slot] = compute_label(slot);
-  epochs_[slot] = epoch_;  // a stale state taught again is fresh
-
-  const bool contradiction = fresh && v.kept && before >= 0 && before != b && store.total() >= 2.0;
-  if (contradiction) {
-    const int n = config_.change_states;
-    int at = -1;
-    for (int r = 0; r < ring_size_; ++r)
-      if (ring_keys_[r] == k) at = r;
-    if (at < 0) {
-      if (ring_size_ < n) {
-        at = ring_size_++;
-      } else {  // replace the oldest
-        at = 0;
-        for (int r = 1; r < ring_size_; ++r)
-          if (ring_ticks_[r] < ring_ticks_[at]) at = r;
-      }
-    }
-    ring_keys_[at] = k;
-    ring_ticks_[at] = tick_;
-    if (ring_size_ == n) {
-      bool recent = true;
-      for (int r = 0; r < n; ++r) recent = recent && tick_ - ring_ticks_[r] < config_.change_window;
-      if (recent) declare_change();
-    }
-  }
   return verdict_;
 }
 
-void StateLearner::declare_change() {
-  ++epoch_;
-  changes_[static_cast<std::size_t>(change_count_) % kChangeHistory] = tick_;
-  ++change_count_;
-  for (int s = 0; s < used_; ++s) {
-    // Discount the old policy everywhere: each store keeps its newest datum only.
-    EvidenceStore& store = stores_[s];
-    if (newest_[s] >= 0) {
-      store.clear();
-      store.offer(newest_[s]);
+void StateLearner::note_surprise(std::int64_t key, int b) {
+  const auto cap = static_cast<int>(surprise_keys_.size());
+  surprise_keys_[surprise_head_] = key;
+  surprise_ticks_[surprise_head_] = tick_;
+  surprise_behaviors_[surprise_head_] = b;
+  surprise_head_ = (surprise_head_ + 1) % cap;
+  surprise_size_ = std::min(surprise_size_ + 1, cap);
+}
+
+bool StateLearner::note_contradiction(std::int64_t key) {
+  const int n = config_.change_states;
+  int slot_in_ring = -1;
+  for (int r = 0; r < ring_size_; ++r)
+    if (ring_keys_[r] == key) slot_in_ring = r;
+  if (slot_in_ring < 0) {
+    if (ring_size_ < n) {
+      slot_in_ring = ring_size_++;
+    } else {  // replace the oldest
+      slot_in_ring = 0;
+      for (int r = 1; r < ring_size_; ++r)
+        if (ring_ticks_[r] < ring_ticks_[slot_in_ring]) slot_in_ring = r;
     }
-    labels_[s] = compute_label(s);
   }
-  for (int r = 0; r < ring_size_; ++r) {
-    const int s = find(ring_keys_[r]);
-    if (s >= 0) epochs_[s] = epoch_;  // contradicted: its newest datum is the new policy's
+  ring_keys_[slot_in_ring] = key;
+  ring_ticks_[slot_in_ring] = tick_;
+  if (ring_size_ < n) return false;
+  for (int r = 0; r < n; ++r)
+    if (tick_ - ring_ticks_[r] >= config_.change_window) return false;
+  return true;
+}
+
+int StateLearner::note_recall(std::int64_t key, int mode, bool surprise) {
+  const auto cap = static_cast<int>(hint_keys_.size());
+  hint_keys_[hint_head_] = key;
+  hint_ticks_[hint_head_] = tick_;
+  hint_modes_[hint_head_] = mode;
+  hint_surprise_[hint_head_] = surprise ? 1 : 0;
+  hint_head_ = (hint_head_ + 1) % cap;
+  hint_size_ = std::min(hint_size_ + 1, cap);
+  // Distinct states among this mode's hints within the window (the ring is at most window long):
+  // all of them, and those where the answer was wrong.
+  int distinct = 0, distinct_surprises = 0;
+  for (int i = 0; i < hint_size_; ++i) {
+    const int a = (hint_head_ - 1 - i + cap) % cap;
+    if (hint_modes_[a] != mode || tick_ - hint_ticks_[a] >= config_.change_window) continue;
+    bool seen = false, seen_surprise = false;
+    for (int j = 0; j < i; ++j) {
+      const int c = (hint_head_ - 1 - j + cap) % cap;
+      if (hint_modes_[c] != mode || tick_ - hint_ticks_[c] >= config_.change_window || hint_keys_[c] != hint_keys_[a]) continue;
+      seen = true;
+      seen_surprise = seen_surprise || hint_surprise_[c];
+    }
+    distinct += !seen;
+    distinct_surprises += hint_surprise_[a] && !seen_surprise;
   }
+  return (distinct_surprises >= config_.recall_states ? 1 : 0) | (distinct >= config_.recall_states ? 2 : 0);
+}
+
+bool StateLearner::same_policy(int a, int b, int at_least) const {
+  // Up to one in ten shared states may disagree: the data of a new policy that reach the old
+  // mode before the change is declared (and a teacher's slips) must not split one policy in two.
+  // Two policies that differ where it matters disagree far more often.
+  int common = 0, disagree = 0;
+  for (int s = 0; s < used_; ++s) {
+    const int la = labels_[at(s, a)], lb = labels_[at(s, b)];
+    if (la >= 0 && lb >= 0) ++common, disagree += la != lb;
+  }
+  return common >= at_least && 10 * disagree <= common;
+}
+
+void StateLearner::declare_change(int hinted) {
+  // Score every other mode in use on the recent surprises: where it holds a label, does it say
+  // what the user did? A recall hint only stands if its mode is the best of them: a mode that
+  // agrees with the user where the policies happen to coincide, and not elsewhere, is no recall.
+  int target = hinted >= 0 && same_policy(current_, hinted, config_.merge_states) ? hinted : -1;
+  double best = 0.0;
+  const auto cap = static_cast<int>(surprise_keys_.size());
+  for (int q = 0; q < config_.modes && target < 0; ++q) {
+    if (q == current_ || !mode_used_[q]) continue;
+    double score = 0.0;
+    for (int i = 0; i < surprise_size_; ++i) {
+      const int a = (surprise_head_ - 1 - i + cap) % cap;
+      if (tick_ - surprise_ticks_[a] >= config_.change_window) continue;
+      const int s = find(surprise_keys_[a]);
+      // A surprise the current mode has since learned (it now holds that behavior) is no
+      // evidence against it.
+      if (s < 0 || labels_[at(s, current_)] == surprise_behaviors_[a]) continue;
+      const int l = labels_[at(s, q)];
+      if (l >= 0) score += l == surprise_behaviors_[a] ? 1.0 : -1.0;
+    }
+    if (score <= 0.0 || (hinted >= 0 && score < config_.recall_states)) continue;
+    if (score > best || (score == best && mode_active_[q] > mode_active_[target])) target = q, best = score;
+  }
+  if (hinted >= 0 && target != hinted) return;
+  const int left = current_;
+  if (target >= 0) {
+    ++recall_count_;
+    // A mode that never disagrees with the recalled one where both hold a label was this old
+    // policy all along (a change declared too early, before the old policy was recognised):
+    // fold what it learned into the old mode where that has nothing, free it, and keep the mode
+    // before it as the previous one. Swapping the stores moves their buffers: nothing allocates.
+    if (same_policy(left, target, 1)) {
+      for (int s = 0; s < used_; ++s) {  // the newer data win where the two disagree
+        const std::size_t from = at(s, left), to = at(s, target);
+        if (labels_[from] < 0) continue;
+        std::swap(stores_[from], stores_[to]);
+        labels_[to] = labels_[from];
+        newest_[to] = newest_[from];
+      }
+      const int before_left = previous_;
+      clear_mode(left);
+      mode_used_[left] = 0;
+      previous_ = before_left == target ? -1 : before_left;
+    } else {
+      previous_ = left;
+    }
+  } else {  // a new policy: an unused mode, else the least recently active one, cleared
+    for (int q = 0; q < config_.modes && target < 0; ++q)
+      if (!mode_used_[q]) target = q;
+    if (target < 0) {
+      for (int q = 0; q < config_.modes; ++q) {
+        if (config_.modes > 1 && q == current_) continue;
+        if (target < 0 || mode_active_[q] < mode_active_[target]) target = q;
+      }
+    }
+    clear_mode(target);
+    previous_ = target == left ? -1 : left;
+  }
+  current_ = target;
+  mode_used_[target] = 1;
+  mode_active_[target] = tick_;
+  changes_[static_cast<std::size_t>(change_count_) % kChangeHistory] = tick_;
+  change_modes_[static_cast<std::size_t>(change_count_) % kChangeHistory] = target;
+  ++change_count_;
   ring_size_ = 0;
-  recount_stored();
+  surprise_size_ = surprise_head_ = 0;
+  hint_size_ = hint_head_ = 0;
+}
+
+void StateLearner::clear_mode(int mode) {
+  for (int s = 0; s < used_; ++s) {
+    const std::size_t cell = at(s, mode);
+    stored_ -= stores_[cell].total();
+    stores_[cell].clear();
+    labels_[cell] = -1;
+    newest_[cell] = -1;
+  }
+  scores_[2 * static_cast<std::size_t>(mode)] = scores_[2 * static_cast<std::size_t>(mode) + 1] = 1.0;
+  if (previous_ == mode) previous_ = -1;
 }
 
 void StateLearner::recount_stored() {
   double total = 0.0;
-  for (int s = 0; s < used_; ++s) total += stores_[s].total();
+  for (const EvidenceStore& s : stores_) total += s.total();
   stored_ = total;
 }
 
-void StateLearner::store_belief(int slot, double* out) const {
+void StateLearner::store_belief(std::size_t cell, double* out) const {
   Eigen::Map<Eigen::VectorXd> o(out, behaviors());
-  estimate_distribution(stores_[slot].counts(), estimator_of(rule()), o);
+  estimate_distribution(stores_[cell].counts(), estimator_of(rule()), o);
 }
 
-void StateLearner::generalize(const int* states, double* out, bool& any) const {
+int StateLearner::answer(const int* states, int slot, double* out, int& nearest, int& mapped) const {
+  nearest = mapped = -1;
+  const int m = behaviors();
+  if (slot >= 0 && labels_[at(slot, current_)] >= 0) {
+    store_belief(at(slot, current_), out);
+    return kOwn;
+  }
+  // One pass over the slots: the current mode's nearest labelled states, the previous mode's, and
+  // the map from previous to current labels.
   const std::size_t n = sensor_states_.size();
-  int best = std::numeric_limits<int>::max();
+  const int prev = previous_;
+  constexpr int kNone = std::numeric_limits<int>::max();
+  int best = kNone, best_prev = kNone;
   votes_.setZero();
+  votes_prev_.setZero();
+  map_.setZero();
   for (int s = 0; s < used_; ++s) {
-    if (epochs_[s] != epoch_ || labels_[s] < 0) continue;
+    const int lc = labels_[at(s, current_)];
+    const int lp = prev >= 0 ? labels_[at(s, prev)] : -1;
+    if (lc < 0 && lp < 0) continue;
     const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
     int d = 0;
-    for (std::size_t i = 0; i < n && d <= best; ++i) d += std::abs(st[i] - states[i]);
-    if (d > best) continue;
-    if (d < best) {
-      best = d;
-      votes_.setZero();
+    for (std::size_t i = 0; i < n; ++i) d += std::abs(st[i] - states[i]);
+    if (lc >= 0 && d <= best) {
+      if (d < best) best = d, votes_.setZero();
+      votes_[lc] += 1.0;
     }
-    votes_[labels_[s]] += 1.0;
+    if (lp >= 0 && d <= best_prev) {
+      if (d < best_prev) best_prev = d, votes_prev_.setZero();
+      votes_prev_[lp] += 1.0;
+    }
+    if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
   }
-  any = best != std::numeric_limits<int>::max();
-  if (!any) return;
+  const auto argmax = [m](const Eigen::VectorXd& v) {
+    int j = 0;
+    for (int b = 1; b < m; ++b)
+      if (v[b] > v[j]) j = b;
+    return j;
+  };
+  if (best == kNone) {  // the current mode knows nothing yet: the previous mode's answer
+    if (prev >= 0 && slot >= 0 && labels_[at(slot, prev)] >= 0) {
+      store_belief(at(slot, prev), out);
+      return kPrevious;
+    }
+    if (best_prev != kNone) {
+      const double total = votes_prev_.sum();
+      for (int b = 0; b < m; ++b) out[b] = (1.0 + votes_prev_[b]) / (m + total);
+      return kPrevious;
+    }
+    for (int b = 0; b < m; ++b) out[b] = 1.0 / m;
+    return kUniform;
+  }
   const double total = votes_.sum();
-  const double m = static_cast<double>(behaviors());
-  for (int b = 0; b < behaviors(); ++b) out[b] = (1.0 + votes_[b]) / (m + total);
+  for (int b = 0; b < m; ++b) out[b] = (1.0 + votes_[b]) / (m + total);
+  nearest = argmax(votes_);
+  if (best_prev == kNone) return kNearest;
+  const int a = slot >= 0 && labels_[at(slot, prev)] >= 0 ? labels_[at(slot, prev)] : argmax(votes_prev_);
+  const double row = map_.row(a).sum();
+  double z = 0.0;
+  for (int b = 0; b < m; ++b) z += scratch_[b] = out[b] * (1.0 + map_(a, b)) / (m + row);
+  scratch_ /= z;
+  mapped = argmax(scratch_);
+  const double* score = &scores_[2 * static_cast<std::size_t>(current_)];
+  if (score[1] > score[0]) {
+    for (int b = 0; b < m; ++b) out[b] = scratch_[b];
+    return kMapped;
+  }
+  return kNearest;
 }
 
 void StateLearner::posterior(const int* states, double* out) const {
   check_states(states);
-  const int slot = find(key_unchecked(states));
-  if (slot >= 0 && epochs_[slot] == epoch_ && labels_[slot] >= 0) return store_belief(slot, out);
-  bool any = false;
-  generalize(states, out, any);
-  if (any) return;
-  if (slot >= 0 && labels_[slot] >= 0) return store_belief(slot, out);
-  for (int b = 0; b < behaviors(); ++b) out[b] = 1.0 / behaviors();
+  int nearest, mapped;
+  answer(states, find(key_unchecked(states)), out, nearest, mapped);
 }
 
 int StateLearner::act(const int* states) const {
@@ -301,7 +515,7 @@ int StateLearner::act(const int* states) const {
 
 int StateLearner::fresh_states() const {
   int n = 0;
-  for (int s = 0; s < used_; ++s) n += epochs_[s] == epoch_;
+  for (int s = 0; s < used_; ++s) n += labels_[at(s, current_)] >= 0;
   return n;
 }
 
@@ -312,46 +526,88 @@ std::vector<std::int64_t> StateLearner::changes() const {
   return out;
 }
 
-int StateLearner::label(const int* states) const {
-  const int slot = find(key(states));
-  return slot < 0 ? -1 : labels_[slot];
+std::vector<int> StateLearner::change_modes() const {
+  std::vector<int> out;
+  const std::int64_t n = std::min<std::int64_t>(change_count_, kChangeHistory);
+  for (std::int64_t c = change_count_ - n; c < change_count_; ++c) out.push_back(change_modes_[static_cast<std::size_t>(c) % kChangeHistory]);
+  return out;
 }
 
-bool StateLearner::is_fresh(const int* states) const {
+int StateLearner::label(const int* states) const {
   const int slot = find(key(states));
-  return slot >= 0 && epochs_[slot] == epoch_;
+  return slot < 0 ? -1 : labels_[at(slot, current_)];
+}
+
+bool StateLearner::is_fresh(const int* states) const { return label(states) >= 0; }
+
+int StateLearner::label_in(const int* states, int mode) const {
+  if (mode < 0 || mode >= config_.modes)
+    throw std::invalid_argument("mode = " + std::to_string(mode) + " is out of range: allowed are 0.." + std::to_string(config_.modes - 1));
+  const int slot = find(key(states));
+  return slot < 0 ? -1 : labels_[at(slot, mode)];
 }
 
 int StateLearner::source(const int* states) const {
-  const int slot = find(key(states));
-  if (slot >= 0 && epochs_[slot] == epoch_ && labels_[slot] >= 0) return 0;
-  for (int s = 0; s < used_; ++s)
-    if (epochs_[s] == epoch_ && labels_[s] >= 0) return 1;
-  if (slot >= 0 && labels_[slot] >= 0) return 2;
-  return 3;
+  check_states(states);
+  int nearest, mapped;
+  return answer(states, find(key_unchecked(states)), belief_.data(), nearest, mapped);
+}
+
+void StateLearner::experts(const int* states, int& nearest, int& mapped) const {
+  check_states(states);
+  answer(states, find(key_unchecked(states)), belief_.data(), nearest, mapped);
 }
 
 std::string StateLearner::checkpoint_payload() const {
   using nlohmann::json;
   json slots = json::array();
   for (int s = 0; s < used_; ++s) {
-    slots.push_back({{"key", keys_[s]}, {"epoch", epochs_[s]}, {"last", last_[s]}, {"newest", newest_[s]},
-                     {"store", store_to_json(stores_[s])}});
+    json cells = json::array();
+    for (int q = 0; q < config_.modes; ++q) {
+      const std::size_t c = at(s, q);
+      if (stores_[c].offers() == 0 && newest_[c] < 0) cells.push_back(nullptr);
+      else cells.push_back({{"newest", newest_[c]}, {"store", store_to_json(stores_[c])}});
+    }
+    slots.push_back({{"key", keys_[s]}, {"last", last_[s]}, {"modes", cells}});
+  }
+  json modes = json::array();
+  for (int q = 0; q < config_.modes; ++q) {
+    modes.push_back({{"used", mode_used_[q] != 0}, {"active", mode_active_[q]},
+                     {"scores", {scores_[2 * static_cast<std::size_t>(q)], scores_[2 * static_cast<std::size_t>(q) + 1]}}});
   }
   json ring = json::array();
   for (int r = 0; r < ring_size_; ++r) ring.push_back({ring_keys_[r], ring_ticks_[r]});
+  const auto window = static_cast<int>(surprise_keys_.size());
+  json surprises = json::array(), hints = json::array();
+  for (int i = surprise_size_ - 1; i >= 0; --i) {  // oldest first
+    const int a = (surprise_head_ - 1 - i + window) % window;
+    surprises.push_back({surprise_keys_[a], surprise_ticks_[a], surprise_behaviors_[a]});
+  }
+  for (int i = hint_size_ - 1; i >= 0; --i) {
+    const int a = (hint_head_ - 1 - i + window) % window;
+    hints.push_back({hint_keys_[a], hint_ticks_[a], hint_modes_[a], hint_surprise_[a] != 0});
+  }
   const json payload = {{"behaviors", behaviors()},
                         {"sensor_states", sensor_states_},
                         {"rule", rule_to_json(rule())},
                         {"capacity", config_.capacity},
                         {"change_states", config_.change_states},
                         {"change_window", config_.change_window},
+                        {"modes", config_.modes},
+                        {"recall_states", config_.recall_states},
+                        {"merge_states", config_.merge_states},
                         {"prior_store", store_to_json(prior_store_)},
-                        {"epoch", epoch_},
                         {"tick", tick_},
+                        {"current", current_},
+                        {"previous", previous_},
+                        {"mode_state", modes},
                         {"changes", changes()},
+                        {"change_modes", change_modes()},
                         {"change_count", change_count_},
+                        {"recall_count", recall_count_},
                         {"ring", ring},
+                        {"surprises", surprises},
+                        {"hints", hints},
                         {"slots", slots}};
   return payload.dump();
 }
@@ -359,55 +615,109 @@ std::string StateLearner::checkpoint_payload() const {
 StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   using nlohmann::json;
   const json j = json::parse(payload);
-  check_keys(j, {"behaviors", "sensor_states", "rule", "capacity", "change_states", "change_window", "prior_store", "epoch",
-                 "tick", "changes", "change_count", "ring", "slots"},
+  check_keys(j, {"behaviors", "sensor_states", "rule", "capacity", "change_states", "change_window", "modes", "recall_states",
+                 "merge_states", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
+                 "recall_count", "ring", "surprises", "hints", "slots"},
              "StateLearner checkpoint");
+  const auto bad = [](const std::string& what) { return std::invalid_argument("StateLearner checkpoint: " + what); };
   StateLearnerConfig config;
   config.capacity = j.at("capacity").get<int>();
   config.change_states = j.at("change_states").get<int>();
   config.change_window = j.at("change_window").get<int>();
+  config.modes = j.at("modes").get<int>();
+  config.recall_states = j.at("recall_states").get<int>();
+  config.merge_states = j.at("merge_states").get<int>();
   StateLearner l(j.at("behaviors").get<int>(), j.at("sensor_states").get<std::vector<int>>(), rule_from_json(j.at("rule")), config);
   restore_store(l.prior_store_, j.at("prior_store"));
   estimate_distribution(l.prior_store_.counts(), estimator_of(l.rule()), l.prior_);
-  l.epoch_ = j.at("epoch").get<std::uint32_t>();
   l.tick_ = j.at("tick").get<std::int64_t>();
-  if (l.tick_ < 0) throw std::invalid_argument("StateLearner checkpoint: tick must be >= 0");
+  if (l.tick_ < 0) throw bad("tick must be >= 0");
+  l.current_ = j.at("current").get<int>();
+  l.previous_ = j.at("previous").get<int>();
+  if (l.current_ < 0 || l.current_ >= config.modes) throw bad("current mode out of range");
+  if (l.previous_ < -1 || l.previous_ >= config.modes || l.previous_ == l.current_) throw bad("previous mode out of range");
+  const json& modes = j.at("mode_state");
+  if (!modes.is_array() || modes.size() != static_cast<std::size_t>(config.modes)) throw bad("mode_state needs one entry per mode");
+  for (int q = 0; q < config.modes; ++q) {
+    const json& e = modes.at(static_cast<std::size_t>(q));
+    check_keys(e, {"used", "active", "scores"}, "StateLearner checkpoint mode");
+    l.mode_used_[q] = e.at("used").get<bool>() ? 1 : 0;
+    l.mode_active_[q] = e.at("active").get<std::int64_t>();
+    const std::vector<double> sc = e.at("scores").get<std::vector<double>>();
+    if (sc.size() != 2 || !(sc[0] >= 0.0 && sc[0] <= 1.0 / (1.0 - kScoreDecay)) || !(sc[1] >= 0.0 && sc[1] <= 1.0 / (1.0 - kScoreDecay)))
+      throw bad("a mode's expert scores must be two numbers in [0, 10]");
+    l.scores_[2 * static_cast<std::size_t>(q)] = sc[0];
+    l.scores_[2 * static_cast<std::size_t>(q) + 1] = sc[1];
+  }
+  if (!l.mode_used_[l.current_]) throw bad("the current mode is not in use");
   const json& slots = j.at("slots");
   if (slots.size() > static_cast<std::size_t>(config.capacity)) {
-    throw std::invalid_argument("StateLearner checkpoint: " + std::to_string(slots.size()) + " slots exceed the capacity " +
-                                std::to_string(config.capacity));
+    throw bad(std::to_string(slots.size()) + " slots exceed the capacity " + std::to_string(config.capacity));
   }
   std::int64_t states_total = 1;
   for (int c : l.sensor_states_) states_total *= c;
   for (const json& s : slots) {
+    check_keys(s, {"key", "last", "modes"}, "StateLearner checkpoint slot");
     const std::int64_t key = s.at("key").get<std::int64_t>();
-    if (key < 0 || key >= states_total) throw std::invalid_argument("StateLearner checkpoint: a slot key is out of range");
-    if (l.find(key) >= 0) throw std::invalid_argument("StateLearner checkpoint: a state appears in two slots");
+    if (key < 0 || key >= states_total) throw bad("a slot key is out of range");
+    if (l.find(key) >= 0) throw bad("a state appears in two slots");
     const int slot = l.take_slot(key);
-    l.epochs_[slot] = s.at("epoch").get<std::uint32_t>();
-    if (l.epochs_[slot] > l.epoch_) throw std::invalid_argument("StateLearner checkpoint: a slot's epoch is ahead of the learner's");
     l.last_[slot] = s.at("last").get<std::int64_t>();
-    l.newest_[slot] = s.at("newest").get<int>();
-    if (l.newest_[slot] < -1 || l.newest_[slot] >= l.behaviors())
-      throw std::invalid_argument("StateLearner checkpoint: a slot's newest behavior is out of range");
-    restore_store(l.stores_[slot], s.at("store"));
-    l.labels_[slot] = l.compute_label(slot);
+    const json& cells = s.at("modes");
+    if (!cells.is_array() || cells.size() != static_cast<std::size_t>(config.modes)) throw bad("a slot needs one entry per mode");
+    for (int q = 0; q < config.modes; ++q) {
+      const json& c = cells.at(static_cast<std::size_t>(q));
+      if (c.is_null()) continue;
+      check_keys(c, {"newest", "store"}, "StateLearner checkpoint cell");
+      const std::size_t cell = l.at(slot, q);
+      l.newest_[cell] = c.at("newest").get<int>();
+      if (l.newest_[cell] < -1 || l.newest_[cell] >= l.behaviors()) throw bad("a slot's newest behavior is out of range");
+      restore_store(l.stores_[cell], c.at("store"));
+      l.labels_[cell] = l.compute_label(cell);
+    }
   }
   const json& ring = j.at("ring");
-  if (ring.size() > static_cast<std::size_t>(config.change_states))
-    throw std::invalid_argument("StateLearner checkpoint: the contradiction ring is longer than change_states");
+  if (ring.size() > static_cast<std::size_t>(config.change_states)) throw bad("the contradiction ring is longer than change_states");
   for (const json& r : ring) {
     l.ring_keys_[l.ring_size_] = r.at(0).get<std::int64_t>();
     l.ring_ticks_[l.ring_size_] = r.at(1).get<std::int64_t>();
     ++l.ring_size_;
   }
+  const auto window = static_cast<std::size_t>(config.change_window);
+  const json& surprises = j.at("surprises");
+  const json& hints = j.at("hints");
+  if (surprises.size() > window || hints.size() > window) throw bad("the surprise and hint rings hold at most change_window entries");
+  for (const json& e : surprises) {
+    const int b = e.at(2).get<int>();
+    if (b < 0 || b >= l.behaviors()) throw bad("a surprise's behavior is out of range");
+    l.surprise_keys_[l.surprise_head_] = e.at(0).get<std::int64_t>();
+    l.surprise_ticks_[l.surprise_head_] = e.at(1).get<std::int64_t>();
+    l.surprise_behaviors_[l.surprise_head_] = b;
+    l.surprise_head_ = (l.surprise_head_ + 1) % static_cast<int>(window);
+    ++l.surprise_size_;
+  }
+  for (const json& e : hints) {
+    const int q = e.at(2).get<int>();
+    if (q < 0 || q >= config.modes) throw bad("a recall hint's mode is out of range");
+    l.hint_keys_[l.hint_head_] = e.at(0).get<std::int64_t>();
+    l.hint_ticks_[l.hint_head_] = e.at(1).get<std::int64_t>();
+    l.hint_modes_[l.hint_head_] = q;
+    l.hint_surprise_[l.hint_head_] = e.at(3).get<bool>() ? 1 : 0;
+    l.hint_head_ = (l.hint_head_ + 1) % static_cast<int>(window);
+    ++l.hint_size_;
+  }
   const std::vector<std::int64_t> changes = j.at("changes").get<std::vector<std::int64_t>>();
+  const std::vector<int> change_modes = j.at("change_modes").get<std::vector<int>>();
+  if (changes.size() != change_modes.size() || changes.size() > kChangeHistory) throw bad("changes and change_modes must match (at most 64)");
   l.change_count_ = j.at("change_count").get<std::int64_t>();
-  if (l.change_count_ < static_cast<std::int64_t>(changes.size()))
-    throw std::invalid_argument("StateLearner checkpoint: change_count is below the changes listed");
+  l.recall_count_ = j.at("recall_count").get<std::int64_t>();
+  if (l.change_count_ < static_cast<std::int64_t>(changes.size())) throw bad("change_count is below the changes listed");
+  if (l.recall_count_ < 0 || l.recall_count_ > l.change_count_) throw bad("recall_count must be in [0, change_count]");
   for (std::size_t c = 0; c < changes.size(); ++c) {
+    if (change_modes[c] < 0 || change_modes[c] >= config.modes) throw bad("a change's mode is out of range");
     const std::int64_t index = l.change_count_ - static_cast<std::int64_t>(changes.size()) + static_cast<std::int64_t>(c);
     l.changes_[static_cast<std::size_t>(index) % kChangeHistory] = changes[c];
+    l.change_modes_[static_cast<std::size_t>(index) % kChangeHistory] = change_modes[c];
   }
   l.recount_stored();
   return l;

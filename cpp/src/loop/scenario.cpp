@@ -174,14 +174,14 @@ ScenarioSpec parse_spec(const json& j) {
   if (j.contains("teacher")) s.teacher = parse_teacher(j.at("teacher"));
   if (j.contains("learner")) {
     const json& l = j.at("learner");
-    check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window"}, "learner");
+    check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window", "modes", "recall_states", "merge_states"}, "learner");
     s.learner = l.value("kind", s.learner);
     if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
       throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
     }
     s.behaviors = l.value("behaviors", s.behaviors);
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
-    for (const char* key : {"capacity", "change_states", "change_window"}) {
+    for (const char* key : {"capacity", "change_states", "change_window", "modes", "recall_states", "merge_states"}) {
       if (l.contains(key) && s.learner != "state") {
         throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
       }
@@ -189,6 +189,9 @@ ScenarioSpec parse_spec(const json& j) {
     s.state.capacity = l.value("capacity", s.state.capacity);
     s.state.change_states = l.value("change_states", s.state.change_states);
     s.state.change_window = l.value("change_window", s.state.change_window);
+    s.state.modes = l.value("modes", s.state.modes);
+    s.state.recall_states = l.value("recall_states", s.state.recall_states);
+    s.state.merge_states = l.value("merge_states", s.state.merge_states);
     s.state.validate();
   }
   s.start = j.value("start", s.start);
@@ -239,6 +242,9 @@ std::string ScenarioSpec::to_json() const {
     j["learner"]["capacity"] = state.capacity;
     j["learner"]["change_states"] = state.change_states;
     j["learner"]["change_window"] = state.change_window;
+    j["learner"]["modes"] = state.modes;
+    j["learner"]["recall_states"] = state.recall_states;
+    j["learner"]["merge_states"] = state.merge_states;
   }
   if (start != "arena") {
     j["start"] = start;

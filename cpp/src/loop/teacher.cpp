@@ -251,10 +251,14 @@ int PolicyTeacher::act_levels(Policy policy, const int* s) {
   auto near = [s](int i) { return s[i] == 0; };
   auto seen = [s](int i) { return s[i] <= 1; };
   const int L = World::kLeft, R = World::kRight, F = World::kForward;
+  const bool long_left = seen(0) && seen(1) && seen(2), long_right = seen(5) && seen(6) && seen(7);
   if (policy == Policy::avoid) {
     // 1. anything near within +-50 deg: turn away from the heavier side (balanced: right);
-    // 2. anything seen straight ahead (+-10 deg): turn away from it; 3. else forward.
+    // 2. a wall along a side: leave it (as approach does: walls are not what the pair is about);
+    // 3. anything seen straight ahead (+-10 deg): turn away from it; 4. else forward.
     if (count_at_most(s, kWide, 0) > 0) return side_of(s, kWide, 0) < 0 ? L : R;
+    if (long_right && !long_left) return L;
+    if (long_left && !long_right) return R;
     if (count_at_most(s, kCentre, 1) > 0) return side_of(s, kCentre, 1) < 0 ? L : R;
     return F;
   }
@@ -262,7 +266,6 @@ int PolicyTeacher::act_levels(Policy policy, const int* s) {
   // 1. near in front (+-30, +-10): turn away, never push (this is what makes it orbit);
   if (count_at_most(s, kFront, 0) > 0) return side_of(s, kFront, 0) > 0 ? R : L;
   // 2. a wall along a side (+90, +50, +30 all seen, or the right mirror): leave it;
-  const bool long_left = seen(0) && seen(1) && seen(2), long_right = seen(5) && seen(6) && seen(7);
   if (long_right && !long_left) return L;
   if (long_left && !long_right) return R;
   if (long_left && long_right) return L;
@@ -276,7 +279,8 @@ int PolicyTeacher::act_levels(Policy policy, const int* s) {
   // 6. a compact thing straight ahead: go to it; 7. on one front side only: turn to it;
   if (seen(3) || seen(4)) return F;
   if (seen(2) != seen(5)) return seen(2) ? L : R;
-  if (seen(1) != seen(6)) return seen(1) ? L : R;
+  // (at +-50 deg only if +-90 does not see it too: that is a wall beside the robot, not a thing)
+  if (seen(1) != seen(6) && !(seen(1) && seen(0)) && !(seen(6) && seen(7))) return seen(1) ? L : R;
   // 8. nothing in range: cruise.
   return F;
 }

@@ -1,5 +1,6 @@
 // StateLearner (design.md §4.11): exact per-state memory, change detection in both directions,
-// the generalizer over fresh states, eviction, checkpoints, and a tick that allocates nothing.
+// recall of a policy taught before, merging a mode that was the old policy all along, the two
+// generalizer experts, eviction, checkpoints, and a tick that allocates nothing.
 #include <doctest/doctest.h>
 
 #include <array>
@@ -40,41 +41,137 @@ TEST_CASE("a mixed policy is held exactly, state by state") {
     CHECK(l.source(s.data()) == 0);
   }
   CHECK(l.states_held() == 27);
-  CHECK(l.epoch() == 0);  // a deterministic policy never contradicts itself
+  CHECK(l.change_count() == 0);  // a deterministic policy never contradicts itself
+  CHECK(l.mode() == 0);
   double p[3];
   l.posterior(all_states()[5].data(), p);
   CHECK(p[0] + p[1] + p[2] == doctest::Approx(1.0));
 }
 
-TEST_CASE("a change is detected and adapts every state, in both directions") {
+TEST_CASE("a change is detected and adapts every state, in both directions; going back recalls the old policy") {
   StateLearner l(3, {3, 3, 3});
   for (int round = 0; round < 40; ++round)
     for (const State& s : all_states()) l.observe(s.data(), policy_a(s));
   const auto states = all_states();
-  // Policy b: after the change is declared every state flips on its first datum of b.
-  int round = 0;
-  for (; round < 3; ++round)
+  // Policy b: a new mode; every state answers b after its first datum of b.
+  for (int round = 0; round < 3; ++round)
     for (const State& s : states) l.observe(s.data(), policy_b(s));
-  CHECK(l.epoch() == 1);
+  CHECK(l.change_count() == 1);
+  CHECK(l.mode() == 1);
+  CHECK(l.previous_mode() == 0);
+  CHECK(l.recall_count() == 0);
   for (const State& s : states) CHECK(l.act(s.data()) == policy_b(s));
-  for (round = 0; round < 3; ++round)
-    for (const State& s : states) l.observe(s.data(), policy_a(s));
-  CHECK(l.epoch() == 2);
-  for (const State& s : states) CHECK(l.act(s.data()) == policy_a(s));
+  // Back to a: the first contradictions declare a change that recalls mode 0, which still holds
+  // all of a. From then on every state answers a, also those not demonstrated again.
+  std::size_t given = 0;
+  while (l.change_count() == 1 && given < states.size()) {
+    const State& s = states[given++];
+    l.observe(s.data(), policy_a(s));
+  }
+  CHECK(l.change_count() == 2);
+  CHECK(l.mode() == 0);
+  CHECK(l.recall_count() == 1);
+  CHECK(given < states.size() / 2);
+  for (const State& s : states) {
+    CHECK(l.act(s.data()) == policy_a(s));
+    CHECK(l.source(s.data()) == StateLearner::kOwn);
+  }
   CHECK(l.changes().size() == 2);
+  CHECK(l.change_modes() == std::vector<int>{1, 0});
 }
 
-TEST_CASE("unseen states follow the nearest fresh states, stale states do not answer") {
+TEST_CASE("with one mode a change forgets the old policy") {
+  StateLearnerConfig one;
+  one.modes = 1;
+  StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, one);
+  const auto states = all_states();
+  for (int round = 0; round < 10; ++round)
+    for (const State& s : states) l.observe(s.data(), policy_a(s));
+  for (const State& s : states) l.observe(s.data(), policy_b(s));
+  CHECK(l.change_count() >= 1);
+  CHECK(l.mode() == 0);
+  CHECK(l.previous_mode() == -1);
+  for (const State& s : states) CHECK(l.act(s.data()) == policy_b(s));
+}
+
+TEST_CASE("a new mode that turns out to be an old policy is merged into it") {
+  StateLearner l(3, {3, 3, 3});
+  const auto states = all_states();
+  const std::size_t half = 14;  // a is taught on states [0, 14) first
+  for (int round = 0; round < 10; ++round)
+    for (std::size_t k = 0; k < half; ++k) l.observe(states[k].data(), policy_a(states[k]));
+  for (int round = 0; round < 3; ++round)
+    for (const State& s : states) l.observe(s.data(), policy_b(s));
+  REQUIRE(l.mode() == 1);
+  // a again, first where mode 0 knows nothing: the contradictions find no mode that explains
+  // them, so a new mode is made.
+  for (std::size_t k = half; k < states.size(); ++k) l.observe(states[k].data(), policy_a(states[k]));
+  REQUIRE(l.change_count() == 2);
+  CHECK(l.mode() == 2);
+  // Then a where mode 0 knows it: once the two modes share merge_states (8) states, all
+  // agreeing, the new mode is folded into mode 0 and freed.
+  for (std::size_t k = 0; k < half; ++k) l.observe(states[k].data(), policy_a(states[k]));
+  CHECK(l.change_count() == 3);
+  CHECK(l.mode() == 0);
+  CHECK(l.previous_mode() == 1);
+  CHECK(l.recall_count() == 1);
+  // Mode 0 now holds what mode 2 learned too: every state but the first of the second a-round,
+  // whose datum mode 1 took before the change was declared (change_states = 2).
+  int held = 0;
+  for (const State& s : states) {
+    const int label = l.label_in(s.data(), 0);
+    if (label < 0) continue;
+    CHECK(label == policy_a(s));
+    ++held;
+    CHECK(l.label_in(s.data(), 2) == -1);
+  }
+  CHECK(held == static_cast<int>(states.size()) - 1);
+  CHECK(l.label_in(states[half].data(), 0) == -1);
+}
+
+TEST_CASE("the mapped expert learns how the new policy relates to the old one") {
+  // The new policy is the old one shifted by one behavior: nearest states say little about an
+  // unseen state, the map from old to new labels says everything.
+  const auto old_policy = [](const State& s) { return (s[0] + s[1] + s[2]) % 3; };
+  const auto new_policy = [&](const State& s) { return (old_policy(s) + 1) % 3; };
+  StateLearner l(3, {3, 3, 3});
+  const auto states = all_states();
+  for (int round = 0; round < 10; ++round)
+    for (const State& s : states) l.observe(s.data(), old_policy(s));
+  std::size_t k = 0;
+  for (; k < 12; ++k) l.observe(states[k].data(), new_policy(states[k]));
+  REQUIRE(l.mode() == 1);
+  int mapped_right = 0, nearest_right = 0, unseen = 0;
+  for (std::size_t j = k; j < states.size(); ++j) {
+    int nearest = -1, mapped = -1;
+    l.experts(states[j].data(), nearest, mapped);
+    if (l.label(states[j].data()) >= 0) continue;
+    ++unseen;
+    mapped_right += mapped == new_policy(states[j]);
+    nearest_right += nearest == new_policy(states[j]);
+  }
+  REQUIRE(unseen > 5);
+  CHECK(mapped_right == unseen);
+  CHECK(nearest_right < unseen);
+  // Scored on the mode's first visits, the mapped expert takes over the answers.
+  for (; k < 20; ++k) l.observe(states[k].data(), new_policy(states[k]));
+  for (std::size_t j = k; j < states.size(); ++j) {
+    CHECK(l.source(states[j].data()) == StateLearner::kMapped);
+    CHECK(l.act(states[j].data()) == new_policy(states[j]));
+  }
+}
+
+TEST_CASE("unseen states follow the nearest states the current mode was taught") {
   StateLearner l(3, {3, 3, 3});
   const State a{0, 0, 0}, b{2, 2, 2}, near_a{0, 0, 1};
   for (int k = 0; k < 5; ++k) l.observe(a.data(), 1), l.observe(b.data(), 2);
-  CHECK(l.source(near_a.data()) == 1);
+  CHECK(l.source(near_a.data()) == StateLearner::kNearest);
   CHECK(l.act(near_a.data()) == 1);
   double p[3];
   l.posterior(near_a.data(), p);
   CHECK(p[1] == doctest::Approx(2.0 / 4.0));  // (1 + 1 vote) / (3 + 1)
   StateLearner empty(3, {3, 3, 3});
-  CHECK(empty.source(a.data()) == 3);
+  CHECK(empty.source(a.data()) == StateLearner::kUniform);
   CHECK(empty.act(a.data()) == 0);
 }
 
@@ -102,7 +199,8 @@ TEST_CASE("checkpoint payload restores an equal learner") {
   REQUIRE(back->type_name() == "StateLearner");
   CHECK(back->checkpoint_payload() == l.checkpoint_payload());
   auto& r = dynamic_cast<StateLearner&>(*back);
-  CHECK(r.epoch() == l.epoch());
+  CHECK(r.mode() == l.mode());
+  CHECK(r.change_count() == l.change_count());
   for (const State& s : states) {
     CHECK(r.act(s.data()) == l.act(s.data()));
     r.observe(s.data(), policy_a(s));

@@ -1,33 +1,58 @@
 #pragma once
-// The state-keyed policy learner (design.md §4.11): one evidence store per visited discretized
-// state (the whole sensor vector s, not one proposition s_i), change detection that discounts the
-// old policy everywhere, and a nearest-state generalizer over the states of the current policy.
+// The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence
+// store per remembered policy ("mode"), change detection that switches to another mode (a policy
+// taught before, recalled, or a new one), and a generalizer for states the current mode has not
+// been taught, chosen online between two experts.
 //
-// Slots. At most `capacity` states are held, each in a slot reserved at construction: its key (the
-// mixed-radix index of s), an EvidenceStore over the m behaviors with the learner's keeping rule,
-// its label (the argmax of the store's counts; ties: the newest kept datum's behavior among the
-// tied), the last behavior demonstrated there, its epoch and the observation of its last visit.
-// An open-addressing table (2^k >= 2 capacity entries, linear probing, backward-shift deletion)
-// maps keys to slots. When every slot is used, the least recently visited stale slot is evicted
-// (stale: epoch older than the learner's), else the least recently visited one.
+// Slots and modes. At most `capacity` states are held, each in a slot reserved at construction: its
+// key (the mixed-radix index of s, sensor 0 most significant), the observation of its last visit,
+// and for each of the `modes` policies an EvidenceStore over the m behaviors with the learner's
+// keeping rule, its label (the argmax of the store's counts; ties: the newest kept datum's behavior
+// among the tied) and the last behavior demonstrated there under that mode. An open-addressing
+// table (2^k >= 2 capacity entries, linear probing, backward-shift deletion) maps keys to slots.
+// When every slot is used, the least recently visited slot with no label in the current mode is
+// evicted, else the least recently visited one (all its modes' stores are cleared).
 //
-// observe(s, b): the behavior store over B takes b (the thesis' P(B), for the log). The slot of s
-// (found or made) takes b, judged by the keeping rule. A kept datum that contradicts the label of
-// a fresh slot holding >= 2 data is a *contradiction*: a deterministic policy never contradicts
-// itself in a state, so it is evidence that the policy changed. When `change_states` distinct
-// states were contradicted within the last `change_window` observations, a change is declared:
-// the epoch advances, every store is cut to its newest datum (so one datum of the new policy flips
-// it), and the contradicted states become fresh (their newest datum is the new policy's). A
-// stale slot taught again becomes fresh.
+// observe(s, b), in this order:
+//  1. The behavior store over B takes b (the thesis' P(B), for the log).
+//  2. The learner's answer before the datum is computed (as posterior(s)); if it is not b, the
+//     datum is a *surprise* and is kept in a ring of the last `change_window` observations.
+//  3. Contradiction: the current mode's store of s holds >= 2 data and its label is not b. A
+//     deterministic policy never contradicts itself in a state, so this is evidence that the user
+//     changed the policy. When `change_states` distinct states were contradicted within the last
+//     `change_window` observations, a change is declared (4).
+//     Recall: the current mode has no label at s, the answer was wrong, and another mode holds
+//     exactly b at s. When one mode did so at `recall_states` distinct states within the window, a
+//     change is declared (4): the user went back to a policy taught before.
+//  4. Change: every other mode in use is scored on the surprises in the ring (+1 where its label at
+//     the surprise's state is the demonstrated behavior, -1 where it is another); the best mode
+//     with a positive score becomes current (a recall; ties: the more recently active). If none
+//     scores above 0, an unused mode, else the least recently active one (cleared), becomes the
+//     current mode: a new policy. The mode left becomes the *previous* mode. The rings are cleared.
+//  5. The current mode's store of s takes b, judged by the keeping rule; its label is updated.
 //
-// posterior(s): a fresh slot answers from its store (the keeping rule's estimator). Otherwise the
-// fresh slots nearest to s (distance sum_i |s_i - s'_i|, in states) vote with their labels, and
-// Bel = (1 + votes) / (m + all votes). With no fresh slot, a stale slot answers from its store,
-// else the belief is uniform. act() is the argmax, the lowest index on ties.
+// posterior(s):
+//  - the current mode has a label at s: its store answers (the keeping rule's estimator);
+//  - else, if the current mode has labels anywhere, the generalizer. Two experts:
+//      nearest: the current mode's labelled states at the smallest distance sum_i |s_i - s'_i| vote,
+//               Bel_nn = (1 + votes_b) / (m + all votes);
+//      mapped:  the previous mode's label a at s (its own, else its nearest states' vote) and the
+//               map C[a][b] = number of states labelled a in the previous mode and b in the current
+//               one: Bel_map ∝ Bel_nn(b) * (1 + C[a][b]) / (m + sum_b' C[a][b']). It learns how the
+//               new policy relates to the old one ("where avoid turned, approach goes ahead").
+//    Each mode scores both experts on its own first visits (a state with no label in the mode):
+//    score <- 0.9 score + [expert's argmax == b]; the expert with the higher score answers (ties:
+//    nearest). Both start at 1.
+//  - else the previous mode's answer at s (its store, else its nearest states' vote);
+//  - else uniform.
+//  act() is the argmax, the lowest index on ties.
 //
-// Cost: observe is one table probe and one store offer (plus an O(capacity) scan when the table is
-// full or a change is declared); posterior is O(1) at a fresh state and O(capacity * n) elsewhere.
-// Nothing is allocated after construction.
+// With modes = 1 a declared change clears the one mode (a new policy every time).
+//
+// Cost: observe is one table probe, one store offer and one posterior (O(1) where the current mode
+// knows s, O(capacity * n) elsewhere), plus O(change_window) probes when a change is declared and
+// O(capacity) when a mode is recycled; posterior is O(1) or O(capacity * n). Memory: capacity *
+// modes stores, two rings of change_window entries. Nothing is allocated after construction.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -40,9 +65,12 @@
 namespace rapidadapt {
 
 struct StateLearnerConfig {
-  int capacity = 1024;       // states held at most, >= 1
+  int capacity = 1024;       // states held at most, in [1, 2^24]
   int change_states = 2;     // distinct contradicted states that declare a change, >= 1
   int change_window = 200;   // ... within this many observations (200 = 10 s at 20 Hz), >= 1
+  int modes = 4;             // policies remembered at once, in [1, 64]
+  int recall_states = 2;     // distinct states where another mode was right and the answer wrong, >= 1
+  int merge_states = 8;      // states two modes must share, all agreeing, to be taken as one policy, >= 1
   void validate() const;     // throws std::invalid_argument naming the field
 };
 
@@ -64,38 +92,54 @@ class StateLearner final : public Learner {
   const Eigen::VectorXd& prior() const override { return prior_; }
   void posterior(const int* states, double* out) const override;
   int act(const int* states) const override;
-  double stored() const override { return stored_; }
+  double stored() const override { return stored_; }  // data in every mode's stores
+
+  // How posterior(s) answers.
+  enum Source : int { kOwn = 0, kNearest = 1, kMapped = 2, kPrevious = 3, kUniform = 4 };
 
   // Introspection (tests, reports).
   std::int64_t key(const int* states) const;  // validates the states
   int states_held() const { return used_; }   // slots in use
-  int fresh_states() const;                   // slots of the current epoch
-  std::uint32_t epoch() const { return epoch_; }
+  int fresh_states() const;                   // slots with a label in the current mode
+  int mode() const { return current_; }       // the current mode, in [0, modes)
+  int previous_mode() const { return previous_; }  // -1: none yet
   std::int64_t observations() const { return tick_; }
-  // Observations (1-based counts) at which a change was declared, the newest last; at most the
-  // last 64 are kept.
+  // Observations (1-based counts) at which a change was declared, and the mode it switched to,
+  // the newest last; at most the last 64 are kept.
   std::vector<std::int64_t> changes() const;
+  std::vector<int> change_modes() const;
   std::int64_t change_count() const { return change_count_; }
-  // The label the learner holds for s (-1 if s has no slot) and whether it is fresh.
+  std::int64_t recall_count() const { return recall_count_; }  // changes that went to a mode in use
+  // The label the current mode holds for s (-1: none) and whether it has one.
   int label(const int* states) const;
+  int label_in(const int* states, int mode) const;  // the label mode (in [0, modes)) holds for s, -1: none
   bool is_fresh(const int* states) const;
-  // How posterior(s) answers: 0 fresh slot, 1 generalizer, 2 stale slot, 3 uniform.
-  int source(const int* states) const;
+  int source(const int* states) const;  // a Source
+  // The generalizer's two experts' choices at s (argmax; -1 where an expert has nothing to go on or
+  // the current mode knows s).
+  void experts(const int* states, int& nearest, int& mapped) const;
 
   std::string checkpoint_payload() const override;
   std::unique_ptr<Learner> clone() const override { return std::make_unique<StateLearner>(*this); }
 
  private:
   static constexpr int kEmpty = -1;
+  std::size_t at(int slot, int mode) const { return static_cast<std::size_t>(slot) * static_cast<std::size_t>(config_.modes) + mode; }
   std::int64_t key_unchecked(const int* states) const;
   int find(std::int64_t key) const;  // slot or -1
   void table_insert(std::int64_t key, int slot);
   void table_erase(std::int64_t key);
   int take_slot(std::int64_t key);  // a slot for a new key (evicts when full)
-  int compute_label(int slot) const;
-  void declare_change();
-  void store_belief(int slot, double* out) const;
-  void generalize(const int* states, double* out, bool& any) const;
+  int compute_label(std::size_t cell) const;
+  // posterior(s) with the slot of s (or -1); also the two experts' argmax (-1: not available).
+  int answer(const int* states, int slot, double* out, int& nearest, int& mapped) const;
+  void note_surprise(std::int64_t key, int b);
+  bool note_contradiction(std::int64_t key);
+  int note_recall(std::int64_t key, int mode, bool surprise);  // bit 0: surprise route, bit 1: agreement
+  bool same_policy(int a, int b, int at_least) const;  // labels agree wherever both hold one, in >= at_least states
+  void declare_change(int hinted);  // hinted: the mode a recall names, -1 after a contradiction
+  void clear_mode(int mode);
+  void store_belief(std::size_t cell, double* out) const;
   void decode(std::int64_t key, int* out) const;
   void recount_stored();
 
@@ -106,12 +150,17 @@ class StateLearner final : public Learner {
   Eigen::VectorXd prior_;
   // slots
   std::vector<std::int64_t> keys_;
-  std::vector<EvidenceStore> stores_;
-  std::vector<int> labels_, newest_;
-  std::vector<std::uint32_t> epochs_;
   std::vector<std::int64_t> last_;
   std::vector<int> slot_states_;  // capacity x n decoded states, for the generalizer
+  // cells: slot x mode
+  std::vector<EvidenceStore> stores_;
+  std::vector<int> labels_, newest_;
   int used_ = 0;
+  // modes
+  int current_ = 0, previous_ = -1;
+  std::vector<char> mode_used_;
+  std::vector<std::int64_t> mode_active_;  // observation of the mode's last datum
+  std::vector<double> scores_;             // modes x 2: nearest, mapped
   // key -> slot table
   std::vector<std::int64_t> table_keys_;
   std::vector<int> table_slots_;
@@ -119,13 +168,22 @@ class StateLearner final : public Learner {
   // change detection: the last change_states contradictions at distinct states
   std::vector<std::int64_t> ring_keys_, ring_ticks_;
   int ring_size_ = 0;
-  std::uint32_t epoch_ = 0;
+  // surprises and recall hints of the last change_window observations (ring buffers)
+  std::vector<std::int64_t> surprise_keys_, surprise_ticks_;
+  std::vector<int> surprise_behaviors_;
+  int surprise_head_ = 0, surprise_size_ = 0;
+  std::vector<std::int64_t> hint_keys_, hint_ticks_;
+  std::vector<int> hint_modes_;
+  std::vector<char> hint_surprise_;
+  int hint_head_ = 0, hint_size_ = 0;
   std::int64_t tick_ = 0;
   std::vector<std::int64_t> changes_;  // ring of the last 64 change ticks
-  std::int64_t change_count_ = 0;
+  std::vector<int> change_modes_;      // ... and the mode each switched to
+  std::int64_t change_count_ = 0, recall_count_ = 0;
   double stored_ = 0.0;
-  mutable Eigen::VectorXd votes_;   // scratch for the generalizer
-  mutable Eigen::VectorXd belief_;  // scratch for act()
+  mutable Eigen::VectorXd votes_, votes_prev_, scratch_;  // generalizer scratch
+  mutable Eigen::MatrixXd map_;                           // m x m: previous label -> current label
+  mutable Eigen::VectorXd belief_;                        // scratch for act() and observe()
   LearnerVerdict verdict_;
 };
 

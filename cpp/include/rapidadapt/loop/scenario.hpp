@@ -13,7 +13,8 @@
 //           or { "kind": "preference", "schedule": [[0, "right"], [75, "left"]], "episode_timeout": 600,
 //                "teaches": "route" | "junctions" | "stated", ... },
 //   "learner": { "kind": "policy" | "state" | "preference", "behaviors": 3, "rule": { "kind": "significance", ... },
-//                "capacity": 1024, "change_states": 2, "change_window": 200 (the last three: "state" only) },
+//                "capacity": 1024, "change_states": 2, "change_window": 200, "modes": 4, "recall_states": 2,
+//                "merge_states": 8 (the last six: "state" only) },
 //   "ask":     { "gate": "thesis" | "cba" | "thrifty" | "never", "evidence": 3, "tau": 0.95, ... },
 //   "start": "arena" | "random", "start_clearance": 1.0 }
 // Asking (design.md §4.12): "ask" gives the loop an ask rule (learning/ask.hpp, AskConfig's
