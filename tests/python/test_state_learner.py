@@ -22,19 +22,85 @@ def test_state_learner_holds_a_mixed_policy_and_adapts_back():
     for _ in range(20):
         for s in states:
             l.observe(s, f(s))
-    assert all(l.act(s) == f(s) for s in states) and l.epoch == 0
+    assert all(l.act(s) == f(s) for s in states) and l.change_count == 0 and l.mode == 0
     for _ in range(3):
         for s in states:
             l.observe(s, g(s))
-    assert all(l.act(s) == g(s) for s in states) and l.epoch == 1
+    assert all(l.act(s) == g(s) for s in states) and l.change_count == 1 and l.mode == 1
     back = pickle.loads(pickle.dumps(l))
-    assert back.epoch == 1 and all(back.act(s) == l.act(s) for s in states)
+    assert back.mode == 1 and back.previous_mode == 0 and all(back.act(s) == l.act(s) for s in states)
+    for s in states[:6]:  # f again: mode 0 is recalled and answers everywhere
+        l.observe(s, f(s))
+    assert l.mode == 0 and l.recall_count == 1 and all(l.act(s) == f(s) for s in states)
+    assert l.change_modes == [1, 0]
     p = l.posterior(states[3])
     assert abs(p.sum() - 1) < 1e-12
     with pytest.raises(ValueError):
         l.observe((0, 3, 0), 0)
     with pytest.raises(ValueError):
         ra.StateLearnerConfig(capacity=0)
+
+
+def _brute_force_posterior(l, s, states, m=3):
+    """Bel(B | s) of design.md §4.11 from the labels alone, by enumerating every state."""
+    cur, prev = l.mode, l.previous_mode
+    own = l.label(s)
+    if own >= 0:
+        return None  # the store answers (checked elsewhere)
+    dist = lambda a, b: sum(abs(x - y) for x, y in zip(a, b))  # noqa: E731
+    lab_c = {t: l.label(t, cur) for t in states if l.label(t, cur) >= 0}
+    lab_p = {t: l.label(t, prev) for t in states if prev >= 0 and l.label(t, prev) >= 0}
+    if not lab_c:
+        return "previous" if lab_p else "uniform"
+    best = min(dist(s, t) for t in lab_c)
+    votes = [sum(1 for t, b in lab_c.items() if dist(s, t) == best and b == j) for j in range(m)]
+    nn = [(1 + v) / (m + sum(votes)) for v in votes]
+    if not lab_p:
+        return nn, None
+    a = lab_p.get(tuple(s))
+    if a is None:
+        bp = min(dist(s, t) for t in lab_p)
+        vp = [sum(1 for t, b in lab_p.items() if dist(s, t) == bp and b == j) for j in range(m)]
+        a = max(range(m), key=lambda j: (vp[j], -j))
+    row = [sum(1 for t in states if lab_p.get(t) == a and lab_c.get(t) == j) for j in range(m)]
+    mapped = [nn[j] * (1 + row[j]) / (m + sum(row)) for j in range(m)]
+    z = sum(mapped)
+    return nn, [x / z for x in mapped]
+
+
+@pytest.mark.parametrize("case", ["unrelated", "shifted"])
+def test_generalizer_matches_a_brute_force_enumeration(case):
+    rng = np.random.default_rng(7)
+    states = [(a, b, c) for a in range(3) for b in range(3) for c in range(3)]
+    if case == "unrelated":  # the nearest expert answers
+        f = lambda s: (s[0] + s[1]) % 3  # noqa: E731
+        g = lambda s: (2 * s[0] + s[2]) % 3  # noqa: E731
+        old, new = rng.permutation(len(states))[:15], rng.permutation(len(states))[:18]
+    else:  # the new policy is the old one shifted by one behavior: the mapped expert takes over
+        f = lambda s: sum(s) % 3  # noqa: E731
+        g = lambda s: (sum(s) + 1) % 3  # noqa: E731
+        old, new = list(range(len(states))) * 3, list(range(20))
+    l = ra.StateLearner(3, [3, 3, 3])
+    for t in old:
+        l.observe(states[t], f(states[t]))
+    for t in new:
+        l.observe(states[t], g(states[t]))
+    assert l.mode == 1 and l.previous_mode == 0
+    checked = {1: 0, 2: 0}
+    for s in states:
+        ref = _brute_force_posterior(l, s, states)
+        if ref is None:
+            continue
+        nn, mapped = ref
+        src = l.source(s)
+        got = l.posterior(s)
+        assert abs(got.sum() - 1) < 1e-12
+        want = mapped if src == 2 else nn
+        assert src in (1, 2) and np.allclose(got, want, rtol=0, atol=1e-12), (s, src, got, want)
+        e = l.experts(s)
+        assert e == (int(np.argmax(nn)), int(np.argmax(mapped)))
+        checked[src] += 1
+    assert checked[1 if case == "unrelated" else 2] >= 5
 
 
 def test_checkpoint_round_trip(tmp_path):
@@ -133,7 +199,7 @@ def _own_measures(spec, log, wand, arena):
     if hand < n:
         p = sched[-1][1]
         inf = [t for t in range(hand, n) if int(log["intended"][t]) != ra.PolicyTeacher.act_levels(_other(p), st[t])]
-        agree = sum(int(log["action"][t]) == int(log["intended"][t]) for t in inf) / len(inf)
+        agree = sum(int(log["action"][t]) == int(log["intended"][t]) for t in inf) / len(inf) if inf else math.nan
         coll = (log["collisions"][n - 1] - log["collisions"][hand - 1]) / ((n - hand) / rate / 60)
         within = 0
         for t in range(hand, n):
@@ -173,5 +239,5 @@ def test_policy_measures_recomputed_from_the_csv(tmp_path, builtin):
                 assert g["informative_states"] == nstates
                 assert g["top_state_share"] == pytest.approx(top, nan_ok=True)
             a = got["autonomy"]
-            assert (a["agreement"], a["collisions_per_min"], a["within_1m"]) == pytest.approx(auto)
+            assert (a["agreement"], a["collisions_per_min"], a["within_1m"]) == pytest.approx(auto, nan_ok=True)
     assert (tmp_path / f"{builtin}_trajectories.png").exists()

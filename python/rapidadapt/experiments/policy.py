@@ -463,8 +463,10 @@ def never_as_inf(times: Sequence[float | None]) -> list[float]:
 
 def readme_block(results: Path) -> str:
     """The README's policy rows from results/policy-static and results/policy-dynamic figures.json."""
-    lines = ["| `reproduce` | thesis | what it shows | ours: StateLearner, 5 seeds, median [min, max] | "
-             "per-proposition PolicyLearner, same runs | old design (thesis' near/far policies), seed 1 |",
+    first = json.loads((results / "policy-static" / "figures.json").read_text())
+    n_new, n_old = len(first["levels"]["learners"]["state"]["summary"]["seeds"]), len(first["old_design"]["seeds"])
+    lines = [f"| `reproduce` | thesis | what it shows | ours: StateLearner, {n_new} seeds, median [min, max] | "
+             f"per-proposition PolicyLearner, same runs | old design (thesis' near/far policies), {n_old} seeds |",
              "|---|---|---|---|---|---|"]
     for target, fig, what in (("policy-static", "Figs. 4.6–4.10", "avoid → approach, 1 m box in 6 × 6 m"),
                               ("policy-dynamic", "Fig. 4.11", "avoid → approach → avoid among 3 wandering robots")):
@@ -473,7 +475,8 @@ def readme_block(results: Path) -> str:
         cells = []
         for learner in ("state", "policy"):
             s = lev[learner]["summary"]
-            parts = [f"switch {k}: {fmt_range(never_as_inf(p['adaptation_s']['per_seed']), ' s')} ({p['adapted_on']}/5 adapt)"
+            parts = [f"switch {k}: {fmt_range(never_as_inf(p['adaptation_s']['per_seed']), ' s')} "
+                     f"({p['adapted_on']}/{len(p['adaptation_s']['per_seed'])} adapt)"
                      for k, p in enumerate(s["periods"]) if k > 0]
             worst = min(min(p["last_third_agreement"]["per_seed"]) for p in s["periods"])
             parts.append(f"last third ≥ {100 * worst:.0f} %")
@@ -482,9 +485,9 @@ def readme_block(results: Path) -> str:
                     else f"{fmt_range(a['within_1m']['per_seed'], pct=True)} of the time within 1 m")
             parts.append(f"autonomy {fmt_range(a['agreement']['per_seed'], pct=True)}, {task}")
             cells.append("; ".join(parts))
-        old = figures["old_design"]["switches"]
-        cells.append(", ".join("never" if not math.isfinite(t) else f"{t:.2f} s"
-                               for t in never_as_inf([sw["adaptation_s"] for sw in old])))
+        old = figures["old_design"]["over_seeds"]
+        cells.append("; ".join(f"switch {k + 1}: {fmt_range(never_as_inf(old[key]['adaptation_s']['per_seed']), ' s')}"
+                               for k, key in enumerate(sorted(old))))
         lines.append(f"| `{target}` | {fig} | {what} | {cells[0]} | {cells[1]} | {cells[2]} |")
     return "\n".join([README_BEGIN, *lines, README_END])
 

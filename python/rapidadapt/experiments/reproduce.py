@@ -781,55 +781,66 @@ def representation_check(r: RunResult) -> dict[str, float]:
     return out
 
 
+def _pct(values: list[float]) -> str:
+    """median [min, max] of shares as percentages (NaN: no such ticks in a seed, left out)."""
+    v = [x for x in values if not math.isnan(x)]
+    return _spread_text(v, lambda x: f"{100 * x:.0f}") + " %" if v else "-"
+
+
 def _policy_target(ctx: Context, builtin: str, name: str, title: str, key: str) -> Section:
+    """The old design (the thesis' near/far policies, the per-proposition learner): every figure
+    over the context's seeds, median [min, max]."""
     spec = _shorten(_spec(builtin, ctx), ctx, 0.5)
     r = run_spec(spec)
     files = _write_run(r, ctx, key) + _policy_plots(r, ctx, key, name)
-    none = run_spec(with_overrides(spec, forget="none"))
-    own = _own_actions(spec, ctx)
-    held = representation_check(r)
-    late, late_none = late_agreement(r), late_agreement(none)
-    adapt = [s.adaptation_s for s in r.switches]
     allr = _over_seeds(ctx, spec, r)
+    seeded = [with_overrides(spec, seed=seed) for seed in ctx.seed_list]
+    nones = [run_spec(with_overrides(x, forget="none")) for x in seeded]
+    owns = [_own_actions(x, ctx) for x in seeded]
+    helds = [representation_check(x) for x in allr]
+    lates, lates_none = [late_agreement(x) for x in allr], [late_agreement(x) for x in nones]
+    n = len(r.switches)
     over = {f"switch_{k + 1}": {"to": s.to, "adaptation_s": spread(_field(allr, k, "adaptation_s")),
                                 "rapidness": spread(_field(allr, k, "rapidness"))} for k, s in enumerate(r.switches)}
     figures = {"seeds": ctx.seed_list, "over_seeds": over, "switches": _switch_figures(r),
-               "forget_none_switches": _switch_figures(none), "own_actions": own,
-               "representation_check": held, "late_agreement": late, "late_agreement_forget_none": late_none,
+               "forget_none_switches": _switch_figures(nones[0]), "own_actions": owns[0], "own_actions_per_seed": owns,
+               "representation_check": helds[0], "representation_check_per_seed": helds,
+               "late_agreement": lates[0], "late_agreement_per_seed": lates, "late_agreement_forget_none_per_seed": lates_none,
+               "forget_none_adaptation_s": [spread(_field(nones, k, "adaptation_s")) for k in range(len(nones[0].switches))],
                "collisions": int(np.asarray(r.log["collisions"])[-1])}
     rows = [
         Row(f"policy adaptation after {s.to} ({_seeds_note(ctx)})", _times(_field(allr, k, "adaptation_s")), "a few trials",
             "Measured on the informative ticks only (where the new and the previous policy disagree), ≥ 95 % agreement "
             "in every later window of 20.") for k, s in enumerate(r.switches)]
     rows.append(Row("rapidness (median [min, max] over seeds)",
-                    ", ".join(_rapids(_field(allr, k, "rapidness")) for k in range(len(r.switches))), "0.66",
+                    ", ".join(_rapids(_field(allr, k, "rapidness")) for k in range(n)), "0.66",
                     "The thesis' 0.66 means adaptation took 1.5 switch intervals; ours switches after 60 s."))
     rows.append(Row("agreement with the new policy, informative ticks of each period's last third",
-                    ", ".join(f"{100 * a:.0f} %" for a in late) + " (forget='none': " +
-                    ", ".join(f"{100 * a:.0f} %" for a in late_none) + ")", "—",
-                    "How far the robot got, adapted or not."))
-    rows.append(Row("with forget='none' in the proposition stores", ", ".join(_fmt(s.adaptation_s) for s in none.switches),
+                    ", ".join(_pct([x[k] for x in lates]) for k in range(n)) + " (forget='none': " +
+                    ", ".join(_pct([x[k] for x in lates_none if k < len(x)]) for k in range(n)) + ")", "—",
+                    f"How far the robot got, adapted or not; {_seeds_note(ctx)}."))
+    rows.append(Row("with forget='none' in the proposition stores", ", ".join(_times(_field(nones, k, "adaptation_s")) for k in range(n)),
                     "—", "design.md §4.6's open question: eviction on a switch is what makes the policy stores adapt fast."))
     rows.append(Row("robot's own actions after the switch (user lets go half the time)",
-                    f"{100 * own['informative_agree']:.0f} % of {own['informative_ticks']} informative ticks follow the new "
-                    f"policy ({100 * own['own_agree']:.0f} % of all {own['own_ticks']} own ticks; seed {ctx.seed})",
-                    "follows the new policy",
-                    f"The rest, {100 * own['informative_agree_previous']:.0f} % of the informative ticks, follow the "
-                    "previous policy or neither: what the learner does when the user lets go."))
-    if held:
+                    f"{_pct([o['informative_agree'] for o in owns])} of the informative ticks follow the new policy "
+                    f"({_pct([o['own_agree'] for o in owns])} of all own ticks)", "follows the new policy",
+                    f"The rest, {_pct([o['informative_agree_previous'] for o in owns])} of the informative ticks, follow the "
+                    f"previous policy or neither: what the learner does when the user lets go; {_seeds_note(ctx)}."))
+    if helds[0]:
         rows.append(Row(f"representation check: the last policy ({r.switches[-1].to if r.switches else '-'}) taught alone, "
                         "agreement on its informative ticks",
-                        "; ".join(f"{k} {100 * v:.0f} %" for k, v in held.items()), "—",
+                        "; ".join(f"{k} {_pct([h[k] for h in helds])}" for k in helds[0]), "—",
                         "Below 100 %, the rule's stores cannot hold the policy even without a switch: a proposition "
                         "store such as (sensor i, far) sees a mixed policy (mostly forward, now and then a turn), and "
-                        "any bounded or recency-weighted store there forgets the turns' share, which the CPT needs."))
+                        f"any bounded or recency-weighted store there forgets the turns' share, which the CPT needs; "
+                        f"{_seeds_note(ctx)}."))
     text = ("The teacher's policies are functions of the discretized state (PolicyTeacher); switches after "
             f"{', '.join(str(w) for w, _ in spec['teacher']['schedule'][1:])} steps at 20 Hz (the thesis switched after "
             "200 steps; at our 0.3 m/s a 10 s phase rarely meets the obstacle). Sensor 5 is the one at −10°.")
     return Section(key.replace("_", "-"), title, rows, figures, files, text,
                    f"{key.replace('_', '-')}: policy adaptation "
-                   f"{', '.join(_times(_field(allr, k, 'adaptation_s')) for k in range(len(r.switches)))}, rapidness "
-                   f"{', '.join(_rapids(_field(allr, k, 'rapidness')) for k in range(len(r.switches)))} (thesis: 0.66); "
+                   f"{', '.join(_times(_field(allr, k, 'adaptation_s')) for k in range(n))}, rapidness "
+                   f"{', '.join(_rapids(_field(allr, k, 'rapidness')) for k in range(n))} (thesis: 0.66); "
                    f"over {len(allr)} seeds")
 
 
@@ -884,7 +895,7 @@ def _policy_levels(ctx: Context, builtin: str, title: str, old: Section) -> Sect
             "mid (< 2.5 m) and far, turns as arcs (0.15 m/s), a start pose drawn per seed, 60 s per policy, then 60 s "
             f"of autonomy; seeds {seeds[0]}–{seeds[-1]}, median [min, max], every figure from the written logs (policy.py). "
             "Beside it the old design (the thesis' near/far policies, the per-proposition PolicyLearner): "
-            f"`{builtin}_thesis`, seed {ctx.seed}. " + old.text)
+            f"`{builtin}_thesis`, {_seeds_note(ctx)}. " + old.text)
     st = res["learners"]["state"]["summary"]
     adapt = [policy.fmt_range(p["adaptation_s"]["per_seed"], " s") for p in st["periods"][1:]]
     head = (f"{builtin.replace('_', '-')}: StateLearner adaptation {', '.join(adapt)}; autonomy "

@@ -222,7 +222,7 @@ class Window:
                 tag = "near" if d_ == 0 else "far " if d_ == 1 and max(states) == 2 else f"d{d_}  "
                 y = self._text(f"  {tag} " + " ".join(f"{n:3d}" for n in sizes), x, y, self.small)
         elif s.spec["learner"]["kind"] == "state":
-            y = self._text(f"  states held {learner.states_held} ({learner.fresh_states} of this policy)", x, y, self.small)
+            y = self._text(f"  states held {learner.states_held} ({learner.fresh_states} in policy {learner.mode})", x, y, self.small)
             y = self._text(f"  all stores {learner.stored:g}   policy changes seen {len(learner.changes)}", x, y, self.small)
         else:
             counts = learner.counts()
