@@ -1,4 +1,5 @@
 #include "rapidadapt/world/range_sensors.hpp"
+#include "rapidadapt/world/limits.hpp"
 
 #include <box2d/box2d.h>
 
@@ -42,11 +43,18 @@ void SensorLayout::validate() const {
     const auto& m = mounts[i];
     if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.angle_deg))
       throw std::invalid_argument("SensorLayout: sensor " + std::to_string(i) + " has a non-finite position or angle");
+    if (!(std::fabs(m.x) <= limits::kMaxMountOffset && std::fabs(m.y) <= limits::kMaxMountOffset))
+      throw std::invalid_argument("SensorLayout: sensor " + std::to_string(i) + " is mounted at (" + std::to_string(m.x) + ", " +
+                                  std::to_string(m.y) + "); |x| and |y| must be at most " +
+                                  std::to_string(limits::kMaxMountOffset) + " metres");
   }
-  if (!std::isfinite(max_range) || !(max_range > 0))
-    throw std::invalid_argument("SensorLayout: max_range must be finite and > 0 (metres), got " + std::to_string(max_range));
-  if (!std::isfinite(noise_std) || noise_std < 0)
-    throw std::invalid_argument("SensorLayout: noise_std must be finite and >= 0 (metres), got " + std::to_string(noise_std));
+  if (mounts.size() > 1024) throw std::invalid_argument("SensorLayout: at most 1024 sensors, got " + std::to_string(mounts.size()));
+  if (!std::isfinite(max_range) || !(max_range > 0) || max_range > limits::kMaxSensorRange)
+    throw std::invalid_argument("SensorLayout: max_range must be in (0, " + std::to_string(limits::kMaxSensorRange) +
+                                "] metres, got " + std::to_string(max_range));
+  if (!std::isfinite(noise_std) || noise_std < 0 || noise_std > limits::kMaxSensorRange)
+    throw std::invalid_argument("SensorLayout: noise_std must be in [0, " + std::to_string(limits::kMaxSensorRange) +
+                                "] metres, got " + std::to_string(noise_std));
   if (!(dropout >= 0 && dropout <= 1))
     throw std::invalid_argument("SensorLayout: dropout must be a probability in [0, 1], got " + std::to_string(dropout));
 }

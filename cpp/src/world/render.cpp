@@ -36,9 +36,11 @@ class Canvas {
     p[0] = c.r, p[1] = c.g, p[2] = c.b;
   }
 
-  // A line of the given thickness in pixels, between world points.
+  // A line of the given thickness in pixels, between world points; only its part on the image
+  // (plus the thickness) is drawn, so a point far outside costs nothing and cannot overflow.
   void line(Point a, Point b, Color c, int thickness = 1) {
-    const double x0 = px(a.x), y0 = py(a.y), x1 = px(b.x), y1 = py(b.y);
+    double x0 = px(a.x), y0 = py(a.y), x1 = px(b.x), y1 = py(b.y);
+    if (!clip(x0, y0, x1, y1, thickness)) return;
     const int n = std::max(1, int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
     const int lo = -(thickness - 1) / 2, hi = thickness / 2;
     for (int i = 0; i <= n; ++i) {
@@ -49,13 +51,39 @@ class Canvas {
     }
   }
 
+  // Liang-Barsky: cuts the segment to the image grown by the thickness; false when none is left.
+  bool clip(double& x0, double& y0, double& x1, double& y1, int thickness) const {
+    if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return false;
+    const double pad = thickness + 1.0;
+    const double lo_x = -pad, hi_x = img_.width + pad, lo_y = -pad, hi_y = img_.height + pad;
+    const double dx = x1 - x0, dy = y1 - y0;
+    double t0 = 0.0, t1 = 1.0;
+    const double p[4] = {-dx, dx, -dy, dy}, q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
+    for (int k = 0; k < 4; ++k) {
+      if (p[k] == 0) {
+        if (q[k] < 0) return false;
+        continue;
+      }
+      const double t = q[k] / p[k];
+      if (p[k] < 0) t0 = std::max(t0, t);
+      else t1 = std::min(t1, t);
+      if (t0 > t1) return false;
+    }
+    const double ax = x0 + t0 * dx, ay = y0 + t0 * dy;
+    x1 = x0 + t1 * dx, y1 = y0 + t1 * dy;
+    x0 = ax, y0 = ay;
+    return true;
+  }
+
   // Even-odd scanline fill of a polygon given in world points.
   void fill(const std::vector<Point>& poly, Color c) {
     if (poly.size() < 3) return;
     double top = 1e300, bottom = -1e300;
     for (const auto& p : poly) top = std::min(top, py(p.y)), bottom = std::max(bottom, py(p.y));
+    if (!(bottom >= 0 && top <= img_.height)) return;  // off the image (or not finite)
     std::vector<double> xs;
-    for (int y = std::max(0, int(std::floor(top))); y <= std::min(img_.height - 1, int(std::ceil(bottom))); ++y) {
+    const int first_row = int(std::max(0.0, std::floor(top))), last_row = int(std::min(img_.height - 1.0, std::ceil(bottom)));
+    for (int y = first_row; y <= last_row; ++y) {
       const double yc = y + 0.5;
       xs.clear();
       for (std::size_t i = 0; i < poly.size(); ++i) {
@@ -64,8 +92,11 @@ class Canvas {
         if ((ay <= yc) != (by <= yc)) xs.push_back(ax + (yc - ay) / (by - ay) * (bx - ax));
       }
       std::sort(xs.begin(), xs.end());
-      for (std::size_t i = 0; i + 1 < xs.size(); i += 2)
-        for (int x = int(std::ceil(xs[i] - 0.5)); x <= int(std::floor(xs[i + 1] - 0.5)); ++x) dot(x, y, c);
+      for (std::size_t i = 0; i + 1 < xs.size(); i += 2) {
+        // Only the columns on the image (xs may lie far outside it).
+        const double first = std::max(std::ceil(xs[i] - 0.5), 0.0), last = std::min(std::floor(xs[i + 1] - 0.5), img_.width - 1.0);
+        for (int x = int(first); x <= int(last) && first <= last; ++x) dot(x, y, c);
+      }
     }
   }
 

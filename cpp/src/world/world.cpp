@@ -3,10 +3,13 @@
 #include <box2d/box2d.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "rapidadapt/common/rng.hpp"
+#include "rapidadapt/world/limits.hpp"
 
 namespace rapidadapt {
 namespace {
@@ -30,7 +33,67 @@ struct Wanderer {
   Rng rng;
 };
 
-std::string num(double v) { return std::to_string(v); }
+std::string num(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+bool coordinate_ok(double v) { return std::fabs(v) <= limits::kMaxCoordinate; }  // false for NaN
+
+// An arena built in code rather than parsed is held to the same limits (parse_arena checks them
+// field by field with better messages; this is the last line before Box2D).
+void check_arena(const Arena& a) {
+  auto where = [&](const std::string& what) { return "World: arena '" + a.name + "': " + what; };
+  const std::string range = "[-" + num(limits::kMaxCoordinate) + ", " + num(limits::kMaxCoordinate) + "] metres";
+  auto point = [&](Point p, const std::string& what) {
+    if (!coordinate_ok(p.x) || !coordinate_ok(p.y))
+      throw std::invalid_argument(where(what + " (" + num(p.x) + ", " + num(p.y) + ") is outside " + range +
+                                        " (the world's size limit)"));
+  };
+  for (double v : {a.xmin, a.ymin, a.xmax, a.ymax})
+    if (!coordinate_ok(v)) throw std::invalid_argument(where("bounds must lie within " + range + ", got " + num(v)));
+  if (!(a.xmax > a.xmin && a.ymax > a.ymin)) throw std::invalid_argument(where("bounds need xmin < xmax and ymin < ymax"));
+  std::size_t edges = a.walls.size();
+  for (const auto& o : a.obstacles) edges += o.outline.size();
+  if (edges > limits::kMaxStaticEdges)
+    throw std::invalid_argument(where(std::to_string(edges) + " wall and obstacle edges; at most " +
+                                      std::to_string(limits::kMaxStaticEdges) + " are allowed"));
+  for (const auto& s : a.walls) point(s.a, "a wall point"), point(s.b, "a wall point");
+  for (const auto& o : a.obstacles)
+    for (const auto& p : o.outline) point(p, "an obstacle point");
+  point({a.start.x, a.start.y}, "the start");
+  if (!std::isfinite(a.start.theta)) throw std::invalid_argument(where("the start heading must be finite"));
+  if (a.wanderers.size() > limits::kMaxWanderers)
+    throw std::invalid_argument(where("at most " + std::to_string(limits::kMaxWanderers) + " wanderers are allowed"));
+  for (const auto& w : a.wanderers) {
+    point(w.position, "a wanderer position");
+    if (!(w.radius >= limits::kMinWandererRadius && w.radius <= limits::kMaxWandererRadius))
+      throw std::invalid_argument(where("a wanderer radius must be in [" + num(limits::kMinWandererRadius) + ", " +
+                                        num(limits::kMaxWandererRadius) + "] metres, got " + num(w.radius)));
+    if (!(w.speed >= 0 && w.speed <= limits::kMaxSpeed))
+      throw std::invalid_argument(where("a wanderer speed must be in [0, " + num(limits::kMaxSpeed) + "] m/s, got " + num(w.speed)));
+    if (!std::isfinite(w.heading) || !(w.turn_interval >= 0) || !std::isfinite(w.turn_interval) || !std::isfinite(w.turn_jitter))
+      throw std::invalid_argument(where("a wanderer's heading, turn_interval (>= 0) and turn_jitter must be finite"));
+  }
+}
+
+// |v| <= kMaxSpeed, |omega| <= kMaxTurnRateDeg, and neither moves a body more than Box2D allows in
+// one sub-step. what names the caller; "" when fine.
+std::string motion_problem(double v, double omega_rad, double substep) {
+  if (!std::isfinite(v) || !std::isfinite(omega_rad)) return "v and omega must be finite numbers";
+  if (!(std::fabs(v) <= limits::kMaxSpeed))
+    return "|v| must be at most " + num(limits::kMaxSpeed) + " m/s, got v=" + num(v);
+  if (!(std::fabs(rad_to_deg(omega_rad)) <= limits::kMaxTurnRateDeg))
+    return "|turn rate| must be at most " + num(limits::kMaxTurnRateDeg) + " deg/s, got " + num(rad_to_deg(omega_rad)) + " deg/s";
+  if (std::fabs(v) * substep > limits::kMaxStepTranslation)
+    return "v=" + num(v) + " m/s moves more than " + num(limits::kMaxStepTranslation) + " m in one sub-step of " + num(substep) +
+           " s (Box2D's limit); lower substep or v";
+  if (std::fabs(rad_to_deg(omega_rad)) * substep > limits::kMaxStepRotationDeg)
+    return "a turn rate of " + num(rad_to_deg(omega_rad)) + " deg/s turns more than " + num(limits::kMaxStepRotationDeg) +
+           " deg in one sub-step of " + num(substep) + " s (Box2D's limit); lower substep or the rate";
+  return "";
+}
 
 b2Body* add_walls(b2World& bw, const Arena& arena) {
   b2BodyDef def;
@@ -45,19 +108,48 @@ b2Body* add_walls(b2World& bw, const Arena& arena) {
 }
 
 // Box2D pools contacts in its block allocator and takes a new chunk (malloc) whenever the number of
-// simultaneous contacts reaches a new high, which would allocate inside a control tick. One body
-// overlapping everything, stepped for zero seconds and destroyed, grows that pool and the
+// simultaneous contacts reaches a new high, which would allocate inside a control tick. Bodies
+// overlapping every static fixture, stepped for zero seconds and destroyed, grow that pool and the
 // broad-phase pair buffer past anything a run can need, before the run starts.
+//
+// Up to kOneBodyEdges edges one body overlapping everything does it (as it always has, so small
+// arenas simulate bit for bit as before). Box2D looks for an existing contact by walking the
+// body's contact list, so that body costs O(edges^2) beyond; larger arenas get one small probe
+// per edge instead (probes never touch each other), which keeps construction near-linear.
+constexpr std::size_t kOneBodyEdges = 2048;
+
 void reserve_contact_pool(b2World& bw, const Arena& arena) {
-  b2BodyDef def;
-  def.type = b2_dynamicBody;
-  def.position.Set(float(0.5 * (arena.xmin + arena.xmax)), float(0.5 * (arena.ymin + arena.ymax)));
-  b2Body* everything = bw.CreateBody(&def);
+  const std::vector<Segment> edges = arena.static_segments();
+  if (edges.size() <= kOneBodyEdges) {
+    b2BodyDef def;
+    def.type = b2_dynamicBody;
+    def.position.Set(float(0.5 * (arena.xmin + arena.xmax)), float(0.5 * (arena.ymin + arena.ymax)));
+    b2Body* everything = bw.CreateBody(&def);
+    b2PolygonShape box;
+    box.SetAsBox(float(0.5 * (arena.xmax - arena.xmin) + 1.0), float(0.5 * (arena.ymax - arena.ymin) + 1.0));
+    everything->CreateFixture(&box, 1.0f);
+    bw.Step(0.0f, 1, 1);  // creates a contact with every fixture; dt = 0 moves nothing
+    bw.DestroyBody(everything);
+    return;
+  }
+  std::vector<b2Body*> probes;
+  probes.reserve(edges.size() + 1);
   b2PolygonShape box;
-  box.SetAsBox(float(0.5 * (arena.xmax - arena.xmin) + 1.0), float(0.5 * (arena.ymax - arena.ymin) + 1.0));
-  everything->CreateFixture(&box, 1.0f);
-  bw.Step(0.0f, 1, 1);  // creates a contact with every fixture; dt = 0 moves nothing
-  bw.DestroyBody(everything);
+  box.SetAsBox(0.01f, 0.01f);
+  b2FixtureDef fd;
+  fd.shape = &box;
+  fd.density = 1.0f;
+  fd.filter.groupIndex = -1;  // probes never collide with each other
+  for (const Segment& s : edges) {
+    b2BodyDef def;
+    def.type = b2_dynamicBody;
+    def.position.Set(float(0.5 * (s.a.x + s.b.x)), float(0.5 * (s.a.y + s.b.y)));
+    b2Body* probe = bw.CreateBody(&def);
+    probe->CreateFixture(&fd);
+    probes.push_back(probe);
+  }
+  bw.Step(0.0f, 1, 1);  // at least one contact per edge (its probe sits on it)
+  for (b2Body* probe : probes) bw.DestroyBody(probe);
 }
 
 // A bullet so that it cannot tunnel through the (dynamic) wanderers either; no friction, so it
@@ -140,13 +232,25 @@ void WorldConfig::validate() const {
   auto finite = [](double v) { return std::isfinite(v); };
   if (!finite(speed) || !finite(turn_rate_deg) || !finite(turn_speed))
     throw std::invalid_argument("WorldConfig: speed, turn_rate_deg and turn_speed must be finite numbers");
-  if (!finite(length) || !finite(width) || !(length > 0) || !(width > 0))
-    throw std::invalid_argument("WorldConfig: the robot's length and width must be finite and > 0 (metres), got " +
-                                num(length) + " x " + num(width));
+  auto size_ok = [](double v) { return v >= limits::kMinRobotSize && v <= limits::kMaxRobotSize; };
+  if (!size_ok(length) || !size_ok(width))
+    throw std::invalid_argument("WorldConfig: the robot's length and width must be in [" + num(limits::kMinRobotSize) + ", " +
+                                num(limits::kMaxRobotSize) + "] metres, got " + num(length) + " x " + num(width));
   if (!finite(substep) || !(substep > 0) || substep > 1.0)
     throw std::invalid_argument("WorldConfig: substep must be in (0, 1] seconds, got " + num(substep));
-  if (velocity_iterations < 1 || position_iterations < 1)
-    throw std::invalid_argument("WorldConfig: velocity_iterations and position_iterations must be >= 1");
+  for (auto [what, v, omega] : {std::tuple{"speed", speed, 0.0}, {"turn_speed", turn_speed, 0.0},
+                                {"turn_rate_deg", 0.0, deg_to_rad(turn_rate_deg)}}) {
+    const std::string p = motion_problem(v, omega, substep);
+    if (!p.empty()) throw std::invalid_argument(std::string("WorldConfig: ") + what + ": " + p);
+  }
+  if (velocity_iterations < 1 || position_iterations < 1 || velocity_iterations > limits::kMaxSolverIterations ||
+      position_iterations > limits::kMaxSolverIterations)
+    throw std::invalid_argument("WorldConfig: velocity_iterations and position_iterations must be in [1, " +
+                                std::to_string(limits::kMaxSolverIterations) + "], got " +
+                                std::to_string(velocity_iterations) + " and " + std::to_string(position_iterations));
+  if (trail_capacity > limits::kMaxTrailCapacity)
+    throw std::invalid_argument("WorldConfig: trail_capacity must be at most " + std::to_string(limits::kMaxTrailCapacity) +
+                                " positions, got " + std::to_string(trail_capacity));
   sensors.validate();
   if (discretizer.sensor_count() != 0 && discretizer.sensor_count() != sensors.mounts.size())
     throw std::invalid_argument("WorldConfig: the discretizer has thresholds for " +
@@ -157,6 +261,11 @@ void WorldConfig::validate() const {
 World::World(Arena arena, WorldConfig config, std::uint64_t seed)
     : arena_(std::move(arena)), config_(std::move(config)), seed_(seed), sensors_(config_.sensors) {
   config_.validate();
+  check_arena(arena_);
+  for (std::size_t i = 0; i < arena_.wanderers.size(); ++i) {
+    const std::string p = motion_problem(arena_.wanderers[i].speed, 0.0, config_.substep);
+    if (!p.empty()) throw std::invalid_argument("World: wanderer " + std::to_string(i) + ": " + p);
+  }
   const double w = deg_to_rad(config_.turn_rate_deg);
   behaviors_ = {{config_.speed, 0.0}, {config_.turn_speed, w}, {config_.turn_speed, -w}};
   ranges_.assign(sensors_.size(), config_.sensors.max_range);
@@ -192,9 +301,10 @@ void World::reset(std::uint64_t seed) {
 void World::restart() { place(arena_.start); }
 
 void World::place(const Pose& pose) {
-  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta))
-    throw std::invalid_argument("World.place: pose must be finite, got (" + num(pose.x) + ", " + num(pose.y) +
-                                ", " + num(pose.theta) + ")");
+  if (!coordinate_ok(pose.x) || !coordinate_ok(pose.y) || !std::isfinite(pose.theta))
+    throw std::invalid_argument("World.place: x and y must be in [-" + num(limits::kMaxCoordinate) + ", " +
+                                num(limits::kMaxCoordinate) + "] metres (the world's size limit) and theta finite, got (" +
+                                num(pose.x) + ", " + num(pose.y) + ", " + num(pose.theta) + ")");
   b2Body* r = physics_->robot;
   r->SetTransform(b2Vec2(float(pose.x), float(pose.y)), float(wrap_angle(pose.theta)));
   r->SetLinearVelocity(b2Vec2(0, 0));
@@ -205,9 +315,8 @@ void World::place(const Pose& pose) {
 }
 
 int World::add_behavior(double v, double omega_rad) {
-  if (!std::isfinite(v) || !std::isfinite(omega_rad))
-    throw std::invalid_argument("World.add_behavior: v and omega must be finite numbers, got v=" + num(v) +
-                                ", omega=" + num(omega_rad));
+  if (const std::string p = motion_problem(v, omega_rad, config_.substep); !p.empty())
+    throw std::invalid_argument("World.add_behavior: " + p);
   behaviors_.push_back({v, omega_rad});
   return behavior_count() - 1;
 }
@@ -226,9 +335,8 @@ void World::apply(int index) {
 }
 
 void World::drive(double v, double omega_rad) {
-  if (!std::isfinite(v) || !std::isfinite(omega_rad))
-    throw std::invalid_argument("World.drive: v and omega must be finite numbers, got v=" + num(v) +
-                                ", omega=" + num(omega_rad));
+  if (const std::string p = motion_problem(v, omega_rad, config_.substep); !p.empty())
+    throw std::invalid_argument("World.drive: " + p);
   command_ = {v, omega_rad};
   current_ = -1;
 }
@@ -243,6 +351,7 @@ void World::advance(double dt) {
   const int steps = std::max(1, static_cast<int>(n));
   const float h = float(dt / steps);
   for (int k = 0; k < steps; ++k) step(h);
+  check_escape();
   // Compensated (Kahan) summation: plain += makes 1500 steps of 0.05 s come to 74.99999999999788,
   // and a schedule that switches at t >= 75 would switch a tick late.
   const double y = dt - time_carry_;
@@ -264,6 +373,20 @@ void World::step(float h) {
   }
   physics_->world.Step(h, config_.velocity_iterations, config_.position_iterations);
   for (auto& w : physics_->wanderers) steer(w, time_);  // random turns at whole advance times
+}
+
+void World::check_escape() const {
+  const float limit = float(limits::kMaxRuntimeCoordinate);
+  auto away = [&](const b2Body* b) {
+    const b2Vec2 p = b->GetPosition();
+    return !(std::fabs(p.x) <= limit && std::fabs(p.y) <= limit);  // also NaN
+  };
+  std::string who = away(physics_->robot) ? "the robot" : "";
+  for (std::size_t i = 0; who.empty() && i < physics_->wanderers.size(); ++i)
+    if (away(physics_->wanderers[i].body)) who = "wanderer " + std::to_string(i);
+  if (!who.empty())
+    throw std::runtime_error("World.advance: " + who + " left the world (beyond " + num(limits::kMaxRuntimeCoordinate) +
+                             " m from the origin); enclose the arena with walls. reset() starts again");
 }
 
 void World::sense() {

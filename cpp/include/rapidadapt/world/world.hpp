@@ -115,6 +115,7 @@ class World {
  private:
   struct Physics;  // the Box2D side
   void step(float h);
+  void check_escape() const;  // throws when a body left the world's runtime limit
   void record_trail();
 
   Arena arena_;
