@@ -7,6 +7,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "busy.hpp"
 #include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/learner.hpp"
 #include "rapidadapt/loop/asking_teacher.hpp"
@@ -63,7 +64,7 @@ void bind_ask(py::module_& m) {
       .def_readonly("cba_confidence", &AskConfig::cba_confidence)
       .def_readonly("cba_distance", &AskConfig::cba_distance);
 
-  py::class_<AskRule>(m, "AskRule", "Decides, before each tick's action, whether the robot asks for a demonstration.")
+  guarded_class<AskRule>(m, "AskRule", "Decides, before each tick's action, whether the robot asks for a demonstration.")
       .def(py::init<AskConfig, const Learner&>(), "config"_a, "learner"_a)
       .def("decide",
            [](AskRule& r, const Learner& learner, const py::handle& states) {
@@ -85,7 +86,7 @@ void bind_ask(py::module_& m) {
       .def("state_json", &AskRule::state_json)
       .def("restore_state", &AskRule::restore_state, "text"_a);
 
-  py::class_<AskingTeacher, Teacher>(m, "AskingTeacher",
+  guarded_class<AskingTeacher, Teacher>(m, "AskingTeacher",
                                      "A user who answers only when the robot asks, after a delay, and optionally corrects "
                                      "wrong robot actions unasked (design.md §4.12).")
       .def(py::init<Teacher&, double, double, std::uint64_t>(), "base"_a, "response_delay_s"_a = 0.0, "correction"_a = 0.0,
@@ -101,7 +102,7 @@ void bind_ask(py::module_& m) {
   m.attr("ASK_REASONS") = py::make_tuple("none", "unfamiliar", "ambiguous", "contradicted");
 
   // Asking members of classes registered elsewhere.
-  auto learner = py::reinterpret_borrow<py::class_<Learner>>(py::type::of<Learner>());
+  auto learner = py::reinterpret_borrow<guarded_class<Learner>>(py::type::of<Learner>());
   learner.def("evidence", [](const Learner& l, const py::handle& states) { return l.evidence(states_of(l, states).data()); },
               "states"_a = py::none(), "Kept data of the least-informed store a datum in these states would go to.");
   learner.def("confidence",
@@ -112,11 +113,11 @@ void bind_ask(py::module_& m) {
                 return l.confidence(s.data(), bel.data());
               },
               "states"_a = py::none(), "Degree of confidence (§4.1) of the behavior it would choose in these states.");
-  auto loop = py::reinterpret_borrow<py::class_<ControlLoop>>(py::type::of<ControlLoop>());
+  auto loop = py::reinterpret_borrow<guarded_class<ControlLoop>>(py::type::of<ControlLoop>());
   loop.def("set_ask_rule", [](ControlLoop& l, AskRule* rule) { l.set_ask_rule(rule); }, "rule"_a,
            py::keep_alive<1, 2>(), "Ask before every tick (None: stop asking). The log gains asked, ask_reason.");
   loop.def_property_readonly("ask_rule", &ControlLoop::ask_rule, py::return_value_policy::reference_internal);
-  auto scenario = py::reinterpret_borrow<py::class_<Scenario>>(py::type::of<Scenario>());
+  auto scenario = py::reinterpret_borrow<guarded_class<Scenario>>(py::type::of<Scenario>());
   scenario.def_property_readonly("ask_rule", py::overload_cast<>(&Scenario::ask_rule), py::return_value_policy::reference_internal,
                                  "The scenario's ask rule (None: it does not ask).");
 }

@@ -8,6 +8,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "busy.hpp"
 #include "rapidadapt/network/belief_network.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/learning/confidence.hpp"
@@ -208,7 +209,7 @@ std::string learner_kind(const Learner& l) {
 }
 
 void bind_learner_contract(py::module_& m) {
-  py::class_<Learner>(m, "Learner",
+  guarded_class<Learner>(m, "Learner",
                       "The learner contract (design.md §4.10) that ControlLoop, Run and checkpoints use; the base of "
                       "PreferenceLearner and PolicyLearner. Not constructible: a Python learner for ControlLoop needs no "
                       "base class, only behaviors, observe(states, b), posterior(states) and act(states).")
@@ -223,7 +224,7 @@ void bind_learner_contract(py::module_& m) {
 }
 
 void bind_preference(py::module_& m) {
-  py::class_<PreferenceLearner, Learner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
+  guarded_class<PreferenceLearner, Learner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
       .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("observe", py::overload_cast<int>(&PreferenceLearner::observe), py::arg("b"))
       .def("observe_batch",
@@ -271,7 +272,7 @@ void bind_policy(py::module_& m) {
         return "PolicyVerdict(prior=" + verdict_repr(v.prior) + ", sensors=<" + std::to_string(v.sensors.size()) + ">)";
       });
 
-  py::class_<PolicyLearner, Learner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
+  guarded_class<PolicyLearner, Learner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
       .def(py::init<int, std::vector<int>, KeepingRule>(), py::arg("m"), py::arg("sensor_states"),
            py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("observe",
@@ -342,7 +343,7 @@ void bind_state_learner(py::module_& m) {
     }
     return s;
   };
-  py::class_<StateLearner, Learner>(
+  guarded_class<StateLearner, Learner>(
       m, "StateLearner",
       "The state-keyed policy learner (design.md §4.11): one evidence store per visited discretized state, change "
       "detection (contradicted labels in change_states distinct states within change_window observations) that cuts "

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "busy.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 #include "rapidadapt/loop/run.hpp"
 #include "rapidadapt/loop/teacher.hpp"
@@ -63,7 +64,7 @@ FunctionTeacher::Function python_function(py::function f) {
 void bind_teachers(py::module_& m) {
   py::enum_<Policy>(m, "Policy").value("avoid", Policy::avoid).value("approach", Policy::approach);
 
-  py::class_<Teacher, PyTeacher>(m, "Teacher", "The simulated user at the joystick; subclass and define decide(t, world).")
+  guarded_class<Teacher, PyTeacher>(m, "Teacher", "The simulated user at the joystick; subclass and define decide(t, world).")
       .def(py::init<std::uint64_t>(), "seed"_a = 0)
       .def("command", &Teacher::command, "t"_a, "world"_a, "The demonstrated behavior now, or None when not teaching.")
       .def("episode_over", &Teacher::episode_over, "t"_a, "world"_a)
@@ -82,7 +83,7 @@ void bind_teachers(py::module_& m) {
       .def_property_readonly("last_demonstration", &Teacher::last_demonstration,
                              "The datum the last command() gave the learner, or None.");
 
-  py::class_<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
+  guarded_class<PreferenceTeacher, Teacher>(m, "PreferenceTeacher", "Drives the route; takes its preferred turn at junctions.")
       .def(py::init([](const py::list& schedule, double episode_timeout, std::uint64_t seed, const std::string& teaches) {
              PreferenceTeacher::Schedule s;
              for (const auto& item : schedule) {
@@ -102,7 +103,7 @@ void bind_teachers(py::module_& m) {
       .def_property_readonly("schedule", &PreferenceTeacher::schedule)
       .def_readwrite("heading_tolerance_deg", &PreferenceTeacher::heading_tolerance_deg);
 
-  py::class_<PolicyTeacher, Teacher>(m, "PolicyTeacher", "avoid / approach over the range sensors, on a schedule of steps.")
+  guarded_class<PolicyTeacher, Teacher>(m, "PolicyTeacher", "avoid / approach over the range sensors, on a schedule of steps.")
       .def(py::init([](const py::list& schedule, double near, double front_cone_deg, std::uint64_t seed) {
              PolicyTeacher::Schedule s;
              for (const auto& item : schedule) {
@@ -130,7 +131,7 @@ void bind_teachers(py::module_& m) {
                   }, "policy"_a, "states"_a,
                   "The 'levels' policy's behavior for a discretized state (0 near, 1 mid, 2+ far), sensors +90 .. -90 deg.");
 
-  py::class_<FunctionTeacher, Teacher>(m, "FunctionTeacher", "A Python function f(t, world) -> int | None as teacher.")
+  guarded_class<FunctionTeacher, Teacher>(m, "FunctionTeacher", "A Python function f(t, world) -> int | None as teacher.")
       .def(py::init([](py::function f, std::uint64_t seed) { return FunctionTeacher(python_function(std::move(f)), seed); }),
            "function"_a, "seed"_a = 0);
 
@@ -322,7 +323,7 @@ py::dict report_dict(const PacingReport& r) {
 
 void bind_loop(py::module_& m) {
   bind_teachers(m);
-  py::class_<ControlLoop>(m, "ControlLoop",
+  guarded_class<ControlLoop>(m, "ControlLoop",
                           "The fixed-rate loop: sense -> teach/learn -> infer -> act -> step (design.md §3).")
       .def(py::init([](World& world, const py::object& learner, Teacher& teacher, double rate_hz,
                        const std::string& pacing, const std::string& overrun, std::size_t log_capacity, double spin_us) {
@@ -336,6 +337,10 @@ void bind_loop(py::module_& m) {
       .def("run_ticks",
            [](ControlLoop& loop, std::int64_t ticks) {
              if (ticks < 0) throw py::value_error("ticks = " + std::to_string(ticks) + " must be >= 0");
+             const BusyScope busy({{identity(loop), "ControlLoop"}, {identity(loop.world()), "World"},
+                                   {identity(loop.learner()), "learner"}, {identity(loop.teacher()), "Teacher"},
+                                   {loop.ask_rule() ? identity(*loop.ask_rule()) : nullptr, "AskRule"}},
+                                  "ControlLoop.run_ticks");
              loop.log().clear();
              loop.reserve_log(static_cast<std::size_t>(ticks));
              {
@@ -369,7 +374,7 @@ void bind_loop(py::module_& m) {
       .def_property_readonly("world", &ControlLoop::world, py::return_value_policy::reference_internal)
       .def_property_readonly("teacher", &ControlLoop::teacher, py::return_value_policy::reference_internal);
 
-  py::class_<Scenario>(m, "Scenario", "A built-in or JSON scenario with its world, learner, teacher and loop.")
+  guarded_class<Scenario>(m, "Scenario", "A built-in or JSON scenario with its world, learner, teacher and loop.")
       .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
              return std::make_unique<Scenario>(resolved_spec(name_or_path, seed, duration_s, rate_hz));
            }),
@@ -391,7 +396,7 @@ void bind_loop(py::module_& m) {
                   "A scenario from JSON text (the format of the scenario files; see to_json()).");
   m.def("scenario_names", &builtin_scenario_names, "Names of the built-in scenarios.");
 
-  py::class_<Run>(m, "Run", "A scenario run as rapidadapt-run does it: CSV log, run checkpoints, resume, summary.")
+  guarded_class<Run>(m, "Run", "A scenario run as rapidadapt-run does it: CSV log, run checkpoints, resume, summary.")
       .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
              return std::make_unique<Run>(resolved_spec(name_or_path, seed, duration_s, rate_hz));
            }),
@@ -400,6 +405,12 @@ void bind_loop(py::module_& m) {
       .def("resume", &Run::resume, py::arg("checkpoint"))
       .def("execute",
            [](Run& r, const std::string& log, const std::string& checkpoint, double every) {
+             Scenario& s = r.scenario();
+             const BusyScope busy({{identity(r), "Run"}, {identity(s), "Scenario"}, {identity(s.loop()), "ControlLoop"},
+                                   {identity(s.world()), "World"}, {identity(s.learner()), "learner"},
+                                   {identity(s.teacher()), "Teacher"},
+                                   {s.ask_rule() ? identity(*s.ask_rule()) : nullptr, "AskRule"}},
+                                  "Run.execute");
              py::gil_scoped_release release;
              r.execute({log, checkpoint, every});
            },

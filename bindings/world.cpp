@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "bindings.hpp"
+#include "busy.hpp"
 #include "rapidadapt/world/arena.hpp"
 #include "rapidadapt/world/discretizer.hpp"
 #include "rapidadapt/world/range_sensors.hpp"
@@ -190,7 +191,7 @@ void bind_config(py::module_& m) {
 }
 
 void bind_world_class(py::module_& m) {
-  py::class_<World> w(m, "World", "A top-down Box2D world with one differential-drive robot and range sensors.");
+  guarded_class<World> w(m, "World", "A top-down Box2D world with one differential-drive robot and range sensors.");
   w.attr("FORWARD") = World::kForward;
   w.attr("LEFT") = World::kLeft;
   w.attr("RIGHT") = World::kRight;

@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "rapidadapt/common/input_files.hpp"
 #include "rapidadapt/common/suggest.hpp"
 #include "rapidadapt/common/version.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
@@ -143,6 +144,12 @@ int main(int argc, char** argv) {
     }
     if (options.checkpoint_every > 0 && options.checkpoint.empty()) {
       throw std::invalid_argument("--checkpoint-every needs --checkpoint PATH");
+    }
+    // Outputs are checked before anything runs (also the --resume replay): regular files or new
+    // names in writable folders, and never the same file twice.
+    rapidadapt::Run::check_outputs({options.log, options.checkpoint, options.checkpoint_every});
+    if (!options.log.empty() && !options.resume.empty() && rapidadapt::same_output_file(options.log, options.resume)) {
+      throw std::invalid_argument("--log '" + options.log + "' is the --resume checkpoint: give the log another path");
     }
     if (options.scenario.empty()) {
       if (options.resume.empty()) throw std::invalid_argument("no scenario given (a built-in name from --list, or a JSON file)");

@@ -1,3 +1,4 @@
+#include "rapidadapt/common/input_files.hpp"
 #include "rapidadapt/learning/ask.hpp"
 
 #include <algorithm>
@@ -193,6 +194,7 @@ std::string AskRule::state_json() const {
 
 void AskRule::restore_state(const std::string& text) {
   using nlohmann::json;
+  if (const std::string deep = json_depth_problem(text); !deep.empty()) throw std::invalid_argument("ask state: " + deep);
   const json j = json::parse(text);
   AskRule fresh = *this;
   fresh.tick_ = j.at("tick").get<std::int64_t>();

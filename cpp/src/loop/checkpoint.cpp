@@ -1,5 +1,6 @@
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/learning/state_learner.hpp"
+#include "rapidadapt/common/input_files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -66,11 +67,13 @@ std::pair<std::string, std::string> open_document(const std::string& text, const
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError("cannot open checkpoint '" + path + "': " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const InputFile file = read_input_file(path, kMaxCheckpointBytes);
+  if (!file.error.empty()) {
+    if (file.error.rfind("is ", 0) == 0 || file.error.rfind("the path", 0) == 0)
+      throw FileError("cannot read checkpoint '" + path + "': it " + (file.error.rfind("is ", 0) == 0 ? "" : "is refused: ") + file.error);
+    throw FileError("cannot open checkpoint '" + path + "': " + file.error);
+  }
+  return file.text;
 }
 
 std::string checkpoint_text(const Learner& learner) {
@@ -79,6 +82,7 @@ std::string checkpoint_text(const Learner& learner) {
 
 std::unique_ptr<Learner> learner_from_checkpoint(const std::string& text, const std::string& origin) {
   const auto [type, payload] = open_document(text, origin);
+  if (const std::string deep = json_depth_problem(payload); !deep.empty()) throw CheckpointError(origin + ": " + deep);
   try {
     if (type == "PreferenceLearner") return std::make_unique<PreferenceLearner>(PreferenceLearner::from_checkpoint_payload(payload));
     if (type == "PolicyLearner") return std::make_unique<PolicyLearner>(PolicyLearner::from_checkpoint_payload(payload));
@@ -92,6 +96,9 @@ std::unique_ptr<Learner> learner_from_checkpoint(const std::string& text, const 
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
+  // Only a regular file is replaced (rename would replace a device node or a FIFO as well).
+  if (const std::string problem = output_path_problem(path); !problem.empty())
+    throw FileError("cannot write '" + path + "': it " + (problem.rfind("is ", 0) == 0 ? "" : "is refused: ") + problem);
   const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw FileError("cannot write '" + temporary + "': " + std::strerror(errno));

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rapidadapt/common/input_files.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/learning/measures.hpp"
 
@@ -82,6 +83,8 @@ namespace {
 json run_document(const std::string& checkpoint_path) {
   const auto [type, payload] = open_document(read_file(checkpoint_path), "'" + checkpoint_path + "'");
   if (type != "Run") throw CheckpointError("'" + checkpoint_path + "' holds a " + type + ", not a run checkpoint");
+  if (const std::string deep = json_depth_problem(payload); !deep.empty())
+    throw CheckpointError("'" + checkpoint_path + "': " + deep);
   try {
     return json::parse(payload);
   } catch (const json::exception& e) {
@@ -120,6 +123,12 @@ json value_at(const json& doc, const std::string& dotted) {
   return *node;
 }
 
+// A value for an error message, cut to 120 characters.
+std::string short_dump(const json& v) {
+  std::string text = v.dump();
+  return text.size() > 120 ? text.substr(0, 117) + "..." : text;
+}
+
 }  // namespace
 
 ScenarioSpec Run::checkpoint_scenario(const std::string& checkpoint_path) {
@@ -142,7 +151,7 @@ void Run::resume(const std::string& checkpoint_path) {
     const json a = json::parse(saved.to_json()), b = json::parse(scenario_.spec().to_json());
     const std::string setting = first_difference(a, b, "");
     throw CheckpointError("'" + checkpoint_path + "' was written with other settings: " + setting + " is " +
-                          value_at(a, setting).dump() + " in the checkpoint and " + value_at(b, setting).dump() +
+                          short_dump(value_at(a, setting)) + " in the checkpoint and " + short_dump(value_at(b, setting)) +
                           " in this run; resume with the checkpoint's own scenario (give no SCENARIO) or the same options");
   }
   const auto done_ticks = static_cast<std::int64_t>(j.at("ticks").get<std::size_t>());
@@ -219,16 +228,37 @@ void Run::drain(std::FILE* csv) {
     if (log.asking) asked_.push_back(log.asked[r] ? 1 : 0);
     if (csv) log.append_csv_row(k, csv_buffer_);
   }
+  log.clear();  // before writing: a failed write must not leave these ticks to be recorded twice
   if (csv && !csv_buffer_.empty()) {
-    if (std::fwrite(csv_buffer_.data(), 1, csv_buffer_.size(), csv) != csv_buffer_.size()) {
-      throw FileError(std::string("cannot write the log: ") + std::strerror(errno));
-    }
+    const bool written = std::fwrite(csv_buffer_.data(), 1, csv_buffer_.size(), csv) == csv_buffer_.size();
+    const int error = errno;
     csv_buffer_.clear();
+    if (!written) throw FileError(std::string("cannot write the log: ") + std::strerror(error));
   }
-  log.clear();
+}
+
+void Run::check_outputs(const RunOptions& options) {
+  for (const auto& [what, path] : {std::pair{"log", &options.log_path}, {"checkpoint", &options.checkpoint_path}}) {
+    if (path->empty()) continue;
+    if (const std::string problem = output_path_problem(*path); !problem.empty()) {
+      throw FileError(std::string("cannot write the ") + what + " '" + *path + "': it " +
+                      (problem.rfind("is ", 0) == 0 || problem.rfind("cannot", 0) == 0 ? "" : "is refused: ") + problem +
+                      " (outputs must be a regular file or a new name in a writable folder)");
+    }
+  }
+  if (!options.log_path.empty() && !options.checkpoint_path.empty() &&
+      same_output_file(options.log_path, options.checkpoint_path)) {
+    throw std::invalid_argument("the log and the checkpoint are the same file ('" + options.log_path + "', '" +
+                                options.checkpoint_path + "'): give them different paths");
+  }
+  if (!(options.checkpoint_every_s >= 0 && std::isfinite(options.checkpoint_every_s))) {
+    throw std::invalid_argument("checkpoint_every_s must be a finite number of seconds >= 0 (0: only at the end), got " +
+                                std::to_string(options.checkpoint_every_s));
+  }
 }
 
 void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
+  check_outputs(options);
   std::FILE* csv = nullptr;
   if (!options.log_path.empty()) {
     // A resumed run appends to its log; a new or empty file gets the header first.
@@ -247,16 +277,30 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
   const std::int64_t before = ticks_done() + static_cast<std::int64_t>(loop.log().size());
   const auto start = std::chrono::steady_clock::now();
   // Between ticks (never inside one): drain the log, write periodic checkpoints, honour a stop.
-  loop.run(remaining, [&] {
-    if (loop.log().size() >= drain_at) drain(csv);
-    if (every > 0 && ++since_checkpoint >= every && !options.checkpoint_path.empty()) {
-      drain(csv);
-      save_checkpoint(options.checkpoint_path);
-      since_checkpoint = 0;
+  try {
+    loop.run(remaining, [&] {
+      if (loop.log().size() >= drain_at) drain(csv);
+      if (every > 0 && ++since_checkpoint >= every && !options.checkpoint_path.empty()) {
+        drain(csv);
+        save_checkpoint(options.checkpoint_path);
+        since_checkpoint = 0;
+      }
+      return !(stop && stop->load());
+    });
+    drain(csv);
+  } catch (const FileError&) {
+    // The log failed (a full disk): the ticks are recorded here all the same, so the checkpoint
+    // still saves the run up to now, then the error goes on.
+    if (csv) std::fclose(csv);
+    if (!options.checkpoint_path.empty()) {
+      try {
+        drain(nullptr);
+        save_checkpoint(options.checkpoint_path);
+      } catch (const std::exception&) {
+      }
     }
-    return !(stop && stop->load());
-  });
-  drain(csv);
+    throw;
+  }
   wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   executed_ += ticks_done() - before;
   if (csv && std::fclose(csv) != 0) throw FileError("cannot close the log '" + options.log_path + "'");

@@ -1,5 +1,6 @@
 #include "rapidadapt/loop/scenario.hpp"
 
+#include "rapidadapt/common/input_files.hpp"
 #include "rapidadapt/common/suggest.hpp"
 
 #include "rapidadapt/learning/policy_learner.hpp"
@@ -248,6 +249,8 @@ std::string ScenarioSpec::to_json() const {
 }
 
 ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source) {
+  if (const std::string deep = json_depth_problem(json_text); !deep.empty())
+    throw std::invalid_argument("scenario " + source + ": " + deep);
   try {
     return parse_spec(json::parse(json_text));
   } catch (const json::exception& e) {
@@ -269,16 +272,18 @@ const std::vector<std::string>& builtin_scenario_names() {
 ScenarioSpec find_scenario(const std::string& name_or_path) {
   const auto it = builtin_texts().find(name_or_path);
   if (it != builtin_texts().end()) return parse_scenario(it->second, "'" + name_or_path + "'");
-  std::ifstream in(name_or_path);
-  if (!in) {
+  if (const std::string p = path_text_problem(name_or_path); !p.empty()) throw std::invalid_argument("scenario: " + p);
+  const InputFile file = read_input_file(name_or_path, kMaxScenarioFileBytes);
+  if (!file.error.empty() && !file.missing)
+    throw std::invalid_argument("scenario file '" + name_or_path + "' cannot be read: it " +
+                                (file.error.rfind("is ", 0) == 0 ? file.error : "gives '" + file.error + "'"));
+  if (!file.error.empty()) {
     std::string names;
     for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
     throw std::invalid_argument("scenario '" + name_or_path + "' is neither a built-in scenario (" + names +
                                 ") nor a readable file" + did_you_mean(name_or_path, builtin_scenario_names()));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), "file '" + name_or_path + "'");
+  return parse_scenario(file.text, "file '" + name_or_path + "'");
 }
 
 ScenarioSpec find_scenario(const std::string& name_or_path, const ScenarioOverrides& o) {

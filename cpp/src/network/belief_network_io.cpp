@@ -1,4 +1,5 @@
 // JSON import/export and the naive-Bayes factory of BeliefNetwork.
+#include "rapidadapt/common/input_files.hpp"
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -64,6 +65,8 @@ std::string BeliefNetwork::to_json() const {
 // Variables first, then edges in each variable's parent order (the CPT axes), then the CPTs;
 // every structural error is reported against the field that caused it.
 BeliefNetwork BeliefNetwork::from_json(const std::string& text) {
+  if (const std::string deep = json_depth_problem(text); !deep.empty())
+    throw std::invalid_argument("belief network JSON: " + deep);
   json doc;
   try {
     doc = json::parse(text);
@@ -131,11 +134,10 @@ void BeliefNetwork::save(const std::string& path) const {
 }
 
 BeliefNetwork BeliefNetwork::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open '" + path + "' for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  return from_json(text.str());
+  if (const std::string p = path_text_problem(path); !p.empty()) throw std::invalid_argument("belief network file: " + p);
+  const InputFile file = read_input_file(path, std::size_t(256) << 20);
+  if (!file.error.empty()) throw std::runtime_error("cannot open '" + path + "' for reading: " + file.error);
+  return from_json(file.text);
 }
 
 BeliefNetwork BeliefNetwork::naive_bayes(const Eigen::VectorXd& prior,

@@ -18,6 +18,8 @@
 namespace rapidadapt {
 
 inline constexpr int kCheckpointVersion = 1;
+// read_file refuses larger files (and anything but a regular file: a FIFO does not block).
+inline constexpr std::size_t kMaxCheckpointBytes = std::size_t(2) << 30;
 
 // The file's contents are not a valid checkpoint (or not of the expected type).
 class CheckpointError : public std::runtime_error {
@@ -46,9 +48,11 @@ PolicyLearner load_policy_learner(const std::string& path);
 // (type, payload).
 std::string seal_document(const std::string& type, const std::string& payload);
 std::pair<std::string, std::string> open_document(const std::string& text, const std::string& origin);
-std::string read_file(const std::string& path);  // FileError when it cannot be read
+std::string read_file(const std::string& path);  // FileError when it cannot be read or is not a regular file
 
-// Writes `contents` to `path` atomically (temporary file, fsync, rename). Throws FileError.
+// Writes `contents` to `path` atomically (temporary file, fsync, rename). Throws FileError, also
+// before writing anything when path exists and is not a regular file (a device, a FIFO, a folder)
+// or its folder is missing or read-only.
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 }  // namespace rapidadapt

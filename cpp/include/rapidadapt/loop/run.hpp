@@ -57,7 +57,13 @@ class Run {
   // The scenario a run checkpoint was written by (to resume it without naming it again).
   static ScenarioSpec checkpoint_scenario(const std::string& checkpoint_path);
   // Runs to the scenario's duration, or until *stop becomes true (the tick in progress finishes).
+  // check_outputs(options) first. When writing the log fails (FileError), the checkpoint (if any)
+  // is still saved with every tick run so far, then the error is thrown.
   void execute(const RunOptions& options, const std::atomic<bool>* stop = nullptr);
+  // Before anything runs: the log and the checkpoint must each be a regular file that may be
+  // written or a new name in a writable folder (FileError otherwise: a device, a FIFO, a folder,
+  // a missing or read-only folder), and not the same file (std::invalid_argument).
+  static void check_outputs(const RunOptions& options);
   void save_checkpoint(const std::string& path) const;
 
   RunSummary summary() const;

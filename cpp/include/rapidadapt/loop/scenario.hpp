@@ -72,9 +72,13 @@ struct ScenarioSpec {
   std::string to_json() const;
 };
 
-// Throws std::invalid_argument naming the source, the field and what was expected.
+// A scenario file larger than this is refused.
+inline constexpr std::size_t kMaxScenarioFileBytes = std::size_t(16) << 20;
+// Throws std::invalid_argument naming the source, the field and what was expected (also for JSON
+// nested deeper than kMaxJsonDepth, common/input_files.hpp).
 ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source);
-// A built-in name (see builtin_scenario_names) or a path to a JSON file.
+// A built-in name (see builtin_scenario_names) or a path to a regular JSON file (a FIFO, a
+// device or a folder is refused without blocking).
 ScenarioSpec find_scenario(const std::string& name_or_path);
 const std::vector<std::string>& builtin_scenario_names();
 
