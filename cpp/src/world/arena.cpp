@@ -153,10 +153,10 @@ class Reader {
   const char* one_of(const json& j, const std::string& field, std::initializer_list<const char*> keys) const {
     const char* found = nullptr;
     std::string list;
+    for (const char* k : keys) list += (list.empty() ? "\"" : ", \"") + std::string(k) + "\"";
     for (const char* k : keys) {
-      list += (list.empty() ? "\"" : ", \"") + std::string(k) + "\"";
       if (!j.contains(k)) continue;
-      if (found) fail(field, "only one of " + list + "..., got both \"" + found + "\" and \"" + k + "\"");
+      if (found) fail(field, "only one of " + list + ", got both \"" + found + "\" and \"" + k + "\"");
       found = k;
     }
     return found;

@@ -51,8 +51,10 @@ void check_arena(const Arena& a) {
       throw std::invalid_argument(where(what + " (" + num(p.x) + ", " + num(p.y) + ") is outside " + range +
                                         " (the world's size limit)"));
   };
+  // Bounds computed from the geometry are padded by 0.25 m, so they may reach 1 m past the limit.
   for (double v : {a.xmin, a.ymin, a.xmax, a.ymax})
-    if (!coordinate_ok(v)) throw std::invalid_argument(where("bounds must lie within " + range + ", got " + num(v)));
+    if (!(std::fabs(v) <= limits::kMaxCoordinate + 1.0))
+      throw std::invalid_argument(where("bounds must lie within " + range + " (plus 1 m), got " + num(v)));
   if (!(a.xmax > a.xmin && a.ymax > a.ymin)) throw std::invalid_argument(where("bounds need xmin < xmax and ymin < ymax"));
   std::size_t edges = a.walls.size();
   for (const auto& o : a.obstacles) edges += o.outline.size();
