@@ -91,7 +91,7 @@ void bind_rules(py::module_& m) {
                                                  capacity, parse_estimator(estimator)});
            }),
            py::kw_only(), py::arg("theta") = 1e-6, py::arg("u") = 0.5, py::arg("criterion") = "decision",
-           py::arg("liveness") = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
+           py::arg("liveness").noconvert() = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
            py::arg("estimator") = "mean")
       .def_readonly("theta", &SignificanceConfig::theta)
       .def_readonly("u", &SignificanceConfig::u)

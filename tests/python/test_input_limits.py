@@ -247,3 +247,47 @@ def test_concurrent_use_of_a_busy_world_or_loop_is_refused():
     assert len(result["log"]["time"]) == 40
     world.reset()  # free again once the call returned
     assert loop.run_ticks(2)["time"].shape == (2,)
+
+
+def _with(spec, path, value):
+    spec = json.loads(json.dumps(spec))
+    node = spec
+    keys = path.split(".")
+    for k in keys[:-1]:
+        node = node[k]
+    node[keys[-1]] = value
+    return json.dumps(spec)
+
+
+@pytest.mark.parametrize("path, value, fragment", [
+    ("seed", -1, r"field 'seed': expected a whole number in \[0, 18446744073709551615\], got -1"),
+    ("seed", 1.9, r"field 'seed'.*got 1.9"),
+    ("seed", 18446744073709551616, r"field 'seed'"),
+    ("learner.behaviors", 3.7, r"field 'learner.behaviors'.*got 3.7"),
+    ("learner.behaviors", 4294967299, r"field 'learner.behaviors'.*got 4294967299"),
+    ("learner.rule", {"kind": "window", "n": 22.9}, r"field 'rule.n'.*got 22.9"),
+    ("arena", ["corridor"], r"field 'arena': expected a string, got an array of 1 items"),
+    ("rate_hz", "20", r"field 'rate_hz': expected a number, got \"20\""),
+    ("teacher.schedule", [[-5, "left"]], r"teacher.schedule\[0\]\[0\]"),
+    ("sensors.thresholds", [1.0, "far"], r"sensors.thresholds\[1\]"),
+])
+def test_scenario_fields_are_never_converted_silently(path, value, fragment):
+    base = json.loads(ra.Scenario("preference_corridor").to_json())
+    with pytest.raises(ValueError, match=fragment):
+        ra.Scenario.from_json(_with(base, path, value))
+
+
+def test_whole_floats_are_whole_numbers_and_other_silent_acceptances():
+    base = json.loads(ra.Scenario("preference_corridor").to_json())
+    assert json.loads(ra.Scenario.from_json(_with(base, "seed", 7.0)).to_json())["seed"] == 7
+    with pytest.raises(TypeError):
+        ra.SignificanceConfig(liveness=2)  # a bool, not anything truthy
+    assert ra.SignificanceConfig(liveness=False).liveness is False
+    with pytest.raises(ValueError, match=r"the alphas sum to infinity"):
+        ra.confidence([1e308, 1e308, 1], 0.5)
+
+
+def test_teach_replay_of_a_fifo_is_refused(fifo):
+    from rapidadapt.teach.session import read_inputs
+    with pytest.raises(ValueError, match=r"not a regular file"):
+        read_inputs(fifo)

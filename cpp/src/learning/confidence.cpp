@@ -262,6 +262,9 @@ void check_alpha(const ConstVectorRef& alpha) {
                                   " is not allowed: every alpha must be finite and > 0");
     }
   }
+  if (!std::isfinite(alpha.sum())) {
+    throw std::invalid_argument("the alphas sum to infinity (in double): their total must be finite, at most about 1.8e308");
+  }
 }
 
 void check_integration_limit(double u) {

@@ -20,6 +20,14 @@ void check_keys(const json& j, std::initializer_list<const char*> allowed, const
   }
 }
 
+std::string describe_json(const json& v) {
+  if (v.is_array()) return "an array of " + std::to_string(v.size()) + " items";
+  if (v.is_object()) return "an object with " + std::to_string(v.size()) + " fields";
+  std::string text = v.is_string() ? json(v.get_ref<const std::string&>().substr(0, 40)).dump() : v.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
 json rule_to_json(const KeepingRule& rule) {
   json j = {{"estimator", to_string(estimator_of(rule))}};
   if (const auto* s = std::get_if<SignificanceConfig>(&rule)) {
@@ -33,25 +41,29 @@ json rule_to_json(const KeepingRule& rule) {
 }
 
 KeepingRule rule_from_json(const json& j) {
-  const std::string kind = j.value("kind", std::string("significance"));
-  const Estimator estimator = parse_estimator(j.value("estimator", std::string("mean")));
+  if (!j.is_object()) throw std::invalid_argument("rule must be a JSON object");
+  const std::string kind = strict_field<std::string>(j, "kind", "significance", "rule");
+  const Estimator estimator = parse_estimator(strict_field<std::string>(j, "estimator", "mean", "rule"));
   KeepingRule rule;
   if (kind == "significance") {
     check_keys(j, {"kind", "theta", "u", "criterion", "liveness", "forget", "capacity", "estimator"}, "rule");
     const SignificanceConfig d;
-    rule = SignificanceConfig{j.value("theta", d.theta), j.value("u", d.u),
-                              parse_criterion(j.value("criterion", to_string(d.criterion))), j.value("liveness", d.liveness),
-                              parse_forget(j.value("forget", to_string(d.forget))), j.value("capacity", d.capacity),
-                              estimator};
+    rule = SignificanceConfig{strict_field(j, "theta", d.theta, "rule"), strict_field(j, "u", d.u, "rule"),
+                              parse_criterion(strict_field(j, "criterion", std::string(to_string(d.criterion)), "rule")),
+                              strict_field(j, "liveness", d.liveness, "rule"),
+                              parse_forget(strict_field(j, "forget", std::string(to_string(d.forget)), "rule")),
+                              strict_field(j, "capacity", d.capacity, "rule"), estimator};
   } else if (kind == "keep_all") {
     check_keys(j, {"kind", "estimator"}, "rule");
     rule = KeepAll{estimator};
   } else if (kind == "window") {
     check_keys(j, {"kind", "n", "estimator"}, "rule");
-    rule = Window{j.at("n").get<int>(), estimator};
+    if (!j.contains("n")) throw std::invalid_argument("rule kind 'window' needs the field 'n' (the number of data kept)");
+    rule = Window{strict_value<int>(j.at("n"), "rule.n"), estimator};
   } else if (kind == "forgetting") {
     check_keys(j, {"kind", "decay", "estimator"}, "rule");
-    rule = Forgetting{j.at("decay").get<double>(), estimator};
+    if (!j.contains("decay")) throw std::invalid_argument("rule kind 'forgetting' needs the field 'decay'");
+    rule = Forgetting{strict_value<double>(j.at("decay"), "rule.decay"), estimator};
   } else {
     throw std::invalid_argument("rule kind '" + kind + "' is unknown: allowed are significance, keep_all, window, forgetting");
   }

@@ -68,54 +68,62 @@ const std::map<std::string, const char*>& builtin_texts() {
   return texts;
 }
 
-Policy policy_of(const json& v) { return policy_from_name(v.get<std::string>()); }
+Policy policy_of(const json& v, const std::string& where) { return policy_from_name(strict_value<std::string>(v, where)); }
 
 TeacherSpec parse_teacher(const json& j) {
   check_keys(j, {"kind", "schedule", "near", "episode_timeout", "teaches", "duty", "error_rate", "answers", "response_delay_s",
                  "correction", "policies"}, "teacher");
   TeacherSpec t;
-  t.kind = j.value("kind", t.kind);
+  t.kind = strict_field(j, "kind", t.kind, "teacher");
   if (t.kind != "policy" && t.kind != "preference") {
     throw std::invalid_argument("teacher kind '" + t.kind + "' is unknown: allowed are 'policy', 'preference'");
   }
   if (j.contains("schedule")) {
     PolicyTeacher::Schedule policy;
     PreferenceTeacher::Schedule preference;
-    for (const json& entry : j.at("schedule")) {
-      if (!entry.is_array() || entry.size() != 2) throw std::invalid_argument("teacher.schedule entries are [when, what] pairs");
+    const json& schedule = j.at("schedule");
+    if (!schedule.is_array()) throw std::invalid_argument("teacher.schedule must be an array of [when, what] pairs");
+    for (std::size_t i = 0; i < schedule.size(); ++i) {
+      const json& entry = schedule[i];
+      const std::string at = "teacher.schedule[" + std::to_string(i) + "]";
+      if (!entry.is_array() || entry.size() != 2) throw std::invalid_argument(at + ": entries are [when, what] pairs");
       if (t.kind == "policy") {
-        policy.emplace_back(entry.at(0).get<std::int64_t>(), policy_of(entry.at(1)));
+        const auto step = strict_value<std::int64_t>(entry.at(0), at + "[0]");
+        if (step < 0) throw std::invalid_argument("field '" + at + "[0]': expected a tick >= 0, got " + std::to_string(step));
+        policy.emplace_back(step, policy_of(entry.at(1), at + "[1]"));
       } else {
-        preference.emplace_back(entry.at(0).get<double>(), behavior_from_name(entry.at(1).get<std::string>()));
+        const double when = strict_value<double>(entry.at(0), at + "[0]");
+        if (when < 0) throw std::invalid_argument("field '" + at + "[0]': expected a time >= 0 s");
+        preference.emplace_back(when, behavior_from_name(strict_value<std::string>(entry.at(1), at + "[1]")));
       }
     }
     if (t.kind == "policy") t.policy_schedule = std::move(policy);
     else t.preference_schedule = std::move(preference);
   }
-  t.near = j.value("near", t.near);
-  t.episode_timeout = j.value("episode_timeout", t.episode_timeout);
+  t.near = strict_field(j, "near", t.near, "teacher");
+  t.episode_timeout = strict_field(j, "episode_timeout", t.episode_timeout, "teacher");
   if (j.contains("teaches")) {
     if (t.kind != "preference") throw std::invalid_argument("teacher.teaches applies to a preference teacher only");
-    t.teaches = parse_preference_teaching(j.at("teaches").get<std::string>());
+    t.teaches = parse_preference_teaching(strict_value<std::string>(j.at("teaches"), "teacher.teaches"));
   }
   if (j.contains("duty")) {
     const json& d = j.at("duty");
     if (!d.is_array() || d.size() != 2) throw std::invalid_argument("teacher.duty is [period_s, on_s]");
-    t.duty_period = d.at(0).get<double>();
-    t.duty_on = d.at(1).get<double>();
+    t.duty_period = strict_value<double>(d.at(0), "teacher.duty[0]");
+    t.duty_on = strict_value<double>(d.at(1), "teacher.duty[1]");
   }
-  t.error_rate = j.value("error_rate", t.error_rate);
+  t.error_rate = strict_field(j, "error_rate", t.error_rate, "teacher");
   if (j.contains("answers")) {
-    const std::string answers = j.at("answers").get<std::string>();
+    const std::string answers = strict_value<std::string>(j.at("answers"), "teacher.answers");
     if (answers != "always" && answers != "asked")
       throw std::invalid_argument("teacher.answers '" + answers + "' is unknown: allowed are 'always', 'asked'");
     t.answers_when_asked = answers == "asked";
   }
-  t.response_delay_s = j.value("response_delay_s", t.response_delay_s);
-  t.correction = j.value("correction", t.correction);
+  t.response_delay_s = strict_field(j, "response_delay_s", t.response_delay_s, "teacher");
+  t.correction = strict_field(j, "correction", t.correction, "teacher");
   if (j.contains("policies")) {
     if (t.kind != "policy") throw std::invalid_argument("teacher.policies applies to a policy teacher only");
-    t.policies = policy_set_from_name(j.at("policies").get<std::string>());
+    t.policies = policy_set_from_name(strict_value<std::string>(j.at("policies"), "teacher.policies"));
   }
   return t;
 }
@@ -124,15 +132,15 @@ AskConfig parse_ask(const json& j) {
   check_keys(j, {"gate", "evidence", "tau", "margin", "contradiction_ticks", "budget", "budget_window", "cba_confidence",
                  "cba_distance"}, "ask");
   AskConfig a;
-  if (j.contains("gate")) a.gate = parse_ask_gate(j.at("gate").get<std::string>());
-  a.evidence = j.value("evidence", a.evidence);
-  a.tau = j.value("tau", a.tau);
-  a.margin = j.value("margin", a.margin);
-  a.contradiction_ticks = j.value("contradiction_ticks", a.contradiction_ticks);
-  a.budget = j.value("budget", a.budget);
-  a.budget_window = j.value("budget_window", a.budget_window);
-  a.cba_confidence = j.value("cba_confidence", a.cba_confidence);
-  a.cba_distance = j.value("cba_distance", a.cba_distance);
+  if (j.contains("gate")) a.gate = parse_ask_gate(strict_value<std::string>(j.at("gate"), "ask.gate"));
+  a.evidence = strict_field(j, "evidence", a.evidence, "ask");
+  a.tau = strict_field(j, "tau", a.tau, "ask");
+  a.margin = strict_field(j, "margin", a.margin, "ask");
+  a.contradiction_ticks = strict_field(j, "contradiction_ticks", a.contradiction_ticks, "ask");
+  a.budget = strict_field(j, "budget", a.budget, "ask");
+  a.budget_window = strict_field(j, "budget_window", a.budget_window, "ask");
+  a.cba_confidence = strict_field(j, "cba_confidence", a.cba_confidence, "ask");
+  a.cba_distance = strict_field(j, "cba_distance", a.cba_distance, "ask");
   a.validate();
   return a;
 }
@@ -148,55 +156,61 @@ ScenarioSpec parse_spec(const json& j) {
                  "ask", "start", "start_clearance"},
              "scenario");
   ScenarioSpec s;
-  s.name = j.value("name", std::string("scenario"));
+  s.name = strict_field(j, "name", std::string("scenario"), "");
   if (!j.contains("arena")) throw std::invalid_argument("scenario: the field 'arena' (a built-in name or a path) is required");
-  s.arena = j.at("arena").get<std::string>();
-  s.seed = j.value("seed", s.seed);
-  s.rate_hz = j.value("rate_hz", s.rate_hz);
-  s.duration_s = j.value("duration_s", s.duration_s);
-  s.pacing = parse_pacing(j.value("pacing", to_string(s.pacing)));
-  s.overrun = parse_overrun(j.value("overrun", to_string(s.overrun)));
+  s.arena = strict_value<std::string>(j.at("arena"), "arena");
+  s.seed = strict_field(j, "seed", s.seed, "");
+  s.rate_hz = strict_field(j, "rate_hz", s.rate_hz, "");
+  s.duration_s = strict_field(j, "duration_s", s.duration_s, "");
+  s.pacing = parse_pacing(strict_field(j, "pacing", std::string(to_string(s.pacing)), ""));
+  s.overrun = parse_overrun(strict_field(j, "overrun", std::string(to_string(s.overrun)), ""));
   if (!(s.duration_s >= 0.0 && std::isfinite(s.duration_s))) throw std::invalid_argument("scenario: duration_s must be >= 0");
   if (j.contains("robot")) {
     const json& r = j.at("robot");
     check_keys(r, {"speed", "turn_rate_deg", "turn_speed"}, "robot");
-    s.world.speed = r.value("speed", s.world.speed);
-    s.world.turn_rate_deg = r.value("turn_rate_deg", s.world.turn_rate_deg);
-    s.world.turn_speed = r.value("turn_speed", s.world.turn_speed);
+    s.world.speed = strict_field(r, "speed", s.world.speed, "robot");
+    s.world.turn_rate_deg = strict_field(r, "turn_rate_deg", s.world.turn_rate_deg, "robot");
+    s.world.turn_speed = strict_field(r, "turn_speed", s.world.turn_speed, "robot");
   }
   if (j.contains("sensors")) {
     const json& r = j.at("sensors");
     check_keys(r, {"noise_std", "dropout", "thresholds"}, "sensors");
-    s.world.sensors.noise_std = r.value("noise_std", s.world.sensors.noise_std);
-    s.world.sensors.dropout = r.value("dropout", s.world.sensors.dropout);
-    if (r.contains("thresholds")) s.world.discretizer = Discretizer(r.at("thresholds").get<std::vector<double>>());
+    s.world.sensors.noise_std = strict_field(r, "noise_std", s.world.sensors.noise_std, "sensors");
+    s.world.sensors.dropout = strict_field(r, "dropout", s.world.sensors.dropout, "sensors");
+    if (r.contains("thresholds")) {
+      const json& th = r.at("thresholds");
+      if (!th.is_array()) throw std::invalid_argument("field 'sensors.thresholds': expected an array of numbers, got " + describe_json(th));
+      std::vector<double> thresholds;
+      for (std::size_t i = 0; i < th.size(); ++i) thresholds.push_back(strict_value<double>(th[i], "sensors.thresholds[" + std::to_string(i) + "]"));
+      s.world.discretizer = Discretizer(thresholds);
+    }
   }
   s.world.validate();
   if (j.contains("teacher")) s.teacher = parse_teacher(j.at("teacher"));
   if (j.contains("learner")) {
     const json& l = j.at("learner");
     check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window"}, "learner");
-    s.learner = l.value("kind", s.learner);
+    s.learner = strict_field(l, "kind", s.learner, "learner");
     if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
       throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
     }
-    s.behaviors = l.value("behaviors", s.behaviors);
+    s.behaviors = strict_field(l, "behaviors", s.behaviors, "learner");
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
     for (const char* key : {"capacity", "change_states", "change_window"}) {
       if (l.contains(key) && s.learner != "state") {
         throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
       }
     }
-    s.state.capacity = l.value("capacity", s.state.capacity);
-    s.state.change_states = l.value("change_states", s.state.change_states);
-    s.state.change_window = l.value("change_window", s.state.change_window);
+    s.state.capacity = strict_field(l, "capacity", s.state.capacity, "learner");
+    s.state.change_states = strict_field(l, "change_states", s.state.change_states, "learner");
+    s.state.change_window = strict_field(l, "change_window", s.state.change_window, "learner");
     s.state.validate();
   }
-  s.start = j.value("start", s.start);
+  s.start = strict_field(j, "start", s.start, "");
   if (s.start != "arena" && s.start != "random") {
     throw std::invalid_argument("start '" + s.start + "' is unknown: allowed are 'arena', 'random'");
   }
-  s.start_clearance = j.value("start_clearance", s.start_clearance);
+  s.start_clearance = strict_field(j, "start_clearance", s.start_clearance, "");
   if (!(s.start_clearance >= 0.0 && std::isfinite(s.start_clearance))) {
     throw std::invalid_argument("start_clearance must be finite and >= 0 metres");
   }

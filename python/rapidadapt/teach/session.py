@@ -54,6 +54,8 @@ def read_inputs(path: Any, behaviors: int | None = None) -> list[InputRow]:
     """Reads inputs.csv (the `restart` column is optional: a scripted `time,behavior` file works).
     Raises ValueError naming the line that is wrong."""
     path = Path(path)
+    if path.exists() and not path.is_file():  # stat only: reading a FIFO would block
+        raise ValueError(f"--replay {path}: not a regular file (a FIFO, a device or a folder cannot be replayed)")
     try:
         text = path.read_text()
     except FileNotFoundError:

@@ -19,7 +19,14 @@
 //                   "turn": "left" | "right"} ] }                         turn only for kind "turn"
 //
 // Malformed input throws std::invalid_argument naming the file, the field and what was expected;
-// a file that cannot be read throws ArenaFileError.
+// a file that cannot be read, or is not a regular file (a FIFO is refused without blocking),
+// throws ArenaFileError. The limits (world/limits.hpp, design.md §5.4): every coordinate within
+// [-1000, 1000] m; a "segment" at least 1 mm long, polygon/polyline points within 1 mm of their
+// predecessor dropped; polygons simple (concave is fine: outlines are edges to Box2D, never
+// polygon shapes), at most 10000 points each, at most 100000 edges in all; a wall or obstacle
+// object holds exactly one of its kinds; wanderers at most 1000, radius [0.02, 100] m, speed
+// [0, 50] m/s; explicit bounds contain all the geometry and the start; the start and the
+// wanderers outside every obstacle; JSON at most 64 levels deep; files at most 64 MiB.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -34,7 +41,8 @@ struct ArenaFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A closed convex or concave outline; its edges are walls the robot and the rays meet.
+// A closed, simple (not self-intersecting) convex or concave outline; its edges are walls the
+// robot and the rays meet.
 struct Obstacle {
   std::vector<Point> outline;
 };

@@ -33,7 +33,9 @@ struct SensorLayout {
   // Sensors at the given angles, all mounted at (x, y).
   static SensorLayout fan(const std::vector<double>& angles_deg, double x = 0.0, double y = 0.0);
 
-  // Throws std::invalid_argument saying what is wrong and what is allowed.
+  // Throws std::invalid_argument saying what is wrong and what is allowed: 1..1024 mounts, each
+  // finite and within 100 m of the centre; max_range in (0, 1000] m; noise_std in [0, 1000] m;
+  // dropout in [0, 1].
   void validate() const;
 };
 

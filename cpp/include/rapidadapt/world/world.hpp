@@ -15,6 +15,11 @@
 // One seed gives the same run bit for bit; reset(seed) rebuilds the Box2D world from scratch.
 // Once warmed up (Box2D fills its block pools as the first contacts happen), nothing in
 // apply/advance/ranges/states/pose allocates (tests/cpp/test_world_alloc.cpp counts malloc).
+//
+// Inputs are bounded before Box2D sees them (world/limits.hpp, design.md §5.4): the constructor
+// checks the configuration and the arena (also one built in code), place/add_behavior/drive their
+// arguments; each refusal is a std::invalid_argument saying what is allowed. Construction is
+// near-linear in the number of wall and obstacle edges.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -39,7 +44,10 @@ struct WorldConfig {
   SensorLayout sensors;
   Discretizer discretizer;
 
-  // Throws std::invalid_argument saying what is wrong and what is allowed.
+  // Throws std::invalid_argument saying what is wrong and what is allowed: length and width in
+  // [0.02, 100] m; |speed|, |turn_speed| <= 50 m/s and at most 2 m per substep; |turn_rate_deg|
+  // <= 3600 and at most 90 deg per substep; substep in (0, 1] s; iterations in [1, 1000];
+  // trail_capacity <= 1e7; the sensor layout's own limits.
   void validate() const;
 };
 
@@ -68,20 +76,22 @@ class World {
   void reset() { reset(seed_); }
   // An episode reset: only the robot goes back to the start pose (time, wanderers and counters run on).
   void restart();
-  // Puts the robot at a pose, at rest (tests, scenarios).
+  // Puts the robot at a pose, at rest (tests, scenarios). x, y within [-1000, 1000] m, theta finite.
   void place(const Pose& pose);
 
-  // Adds a behavior; returns its index. v and omega finite.
+  // Adds a behavior; returns its index. |v| <= 50 m/s, |omega| <= 3600 deg/s, and neither more
+  // than Box2D moves a body in one substep (2 m, 90 deg); otherwise std::invalid_argument.
   int add_behavior(double v, double omega_rad);
   int behavior_count() const { return static_cast<int>(behaviors_.size()); }
   const Behavior& behavior(int index) const;
   // Commands behavior `index` until the next apply/drive.
   void apply(int index);
-  // Commands a raw velocity (v m/s, omega rad/s), e.g. for live teleoperation.
+  // Commands a raw velocity (v m/s, omega rad/s), e.g. for live teleoperation; limits as add_behavior.
   void drive(double v, double omega_rad);
   int current_behavior() const { return current_; }  // -1 at rest after reset, or after drive()
 
-  // Runs dt seconds of physics (dt >= 0, finite) and senses.
+  // Runs dt seconds of physics (dt >= 0, finite) and senses. Throws std::runtime_error when the
+  // robot or a wanderer got more than 2000 m from the origin (an arena without enclosing walls).
   void advance(double dt);
 
   // Last sensing.
