@@ -8,6 +8,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "busy.hpp"
 #include "rapidadapt/network/belief_network.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/learning/confidence.hpp"
@@ -90,7 +91,7 @@ void bind_rules(py::module_& m) {
                                                  capacity, parse_estimator(estimator)});
            }),
            py::kw_only(), py::arg("theta") = 1e-6, py::arg("u") = 0.5, py::arg("criterion") = "decision",
-           py::arg("liveness") = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
+           py::arg("liveness").noconvert() = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
            py::arg("estimator") = "mean")
       .def_readonly("theta", &SignificanceConfig::theta)
       .def_readonly("u", &SignificanceConfig::u)
@@ -208,7 +209,7 @@ std::string learner_kind(const Learner& l) {
 }
 
 void bind_learner_contract(py::module_& m) {
-  py::class_<Learner>(m, "Learner",
+  guarded_class<Learner>(m, "Learner",
                       "The learner contract (design.md §4.10) that ControlLoop, Run and checkpoints use; the base of "
                       "PreferenceLearner and PolicyLearner. Not constructible: a Python learner for ControlLoop needs no "
                       "base class, only behaviors, observe(states, b), posterior(states) and act(states).")
@@ -223,7 +224,7 @@ void bind_learner_contract(py::module_& m) {
 }
 
 void bind_preference(py::module_& m) {
-  py::class_<PreferenceLearner, Learner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
+  guarded_class<PreferenceLearner, Learner>(m, "PreferenceLearner", "Thesis chapter 3: the prior P(B) from one evidence store.")
       .def(py::init<int, KeepingRule>(), py::arg("m"), py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("observe", py::overload_cast<int>(&PreferenceLearner::observe), py::arg("b"))
       .def("observe_batch",
@@ -271,7 +272,7 @@ void bind_policy(py::module_& m) {
         return "PolicyVerdict(prior=" + verdict_repr(v.prior) + ", sensors=<" + std::to_string(v.sensors.size()) + ">)";
       });
 
-  py::class_<PolicyLearner, Learner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
+  guarded_class<PolicyLearner, Learner>(m, "PolicyLearner", "Thesis chapter 4: prior and CPTs from per-proposition stores.")
       .def(py::init<int, std::vector<int>, KeepingRule>(), py::arg("m"), py::arg("sensor_states"),
            py::arg("rule") = KeepingRule{SignificanceConfig{}})
       .def("observe",
@@ -350,7 +351,7 @@ void bind_state_learner(py::module_& m) {
     }
     return s;
   };
-  py::class_<StateLearner, Learner>(
+  guarded_class<StateLearner, Learner>(
       m, "StateLearner",
       "The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence store per "
       "remembered policy (mode); change detection (contradicted labels in change_states distinct states within "
