@@ -11,6 +11,7 @@
 #include "learning/rule_json.hpp"
 #include "learning/store_json.hpp"
 #include "rapidadapt/learning/confidence.hpp"
+#include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/estimator.hpp"
 
 namespace rapidadapt {
@@ -503,6 +504,16 @@ void StateLearner::posterior(const int* states, double* out) const {
   check_states(states);
   int nearest, mapped;
   answer(states, find(key_unchecked(states)), out, nearest, mapped);
+}
+
+double StateLearner::evidence(const int* states) const {
+  const int slot = find(key_unchecked(states));
+  return slot < 0 ? 0.0 : stores_[at(slot, current_)].total();
+}
+
+double StateLearner::confidence(const int* states, const double* belief) const {
+  const SignificanceConfig* sig = std::get_if<SignificanceConfig>(&rule());
+  return confidence_of_best(belief, behaviors(), evidence(states), 1.0, sig ? sig->u : 0.5);
 }
 
 int StateLearner::act(const int* states) const {

@@ -24,7 +24,7 @@ from .runs import RunResult, load_spec, periods, run_spec, scaled, with_override
 # The ask rule was built and measured on the thesis' policy setting (near/far policies, the
 # per-proposition learner, teaching throughout); on the levels scenarios with their autonomy phase
 # it is not yet tuned (issue 15 stays open), so the experiment names the _thesis scenarios.
-SCENARIOS = ("preference_corridor", "policy_static_thesis", "policy_dynamic_thesis")
+SCENARIOS = ("preference_corridor", "policy_static", "policy_dynamic", "policy_static_thesis", "policy_dynamic_thesis")
 GATES = ("always", "thesis", "cba", "thrifty")
 CBA_GRID = (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.99)
 

@@ -259,3 +259,21 @@ TEST_CASE("the state learner alone allocates nothing per observe, posterior, act
   CHECK(l.change_count() >= 3);
   CHECK(l.states_held() == 16);
 }
+
+TEST_CASE("the ask rule's queries: evidence is what the current policy was taught in s") {
+  StateLearner l(3, {3, 3, 3});
+  const State a{0, 1, 2}, b{2, 2, 2};
+  CHECK(l.evidence(a.data()) == 0.0);
+  for (int k = 0; k < 4; ++k) l.observe(a.data(), 1);
+  const double kept = l.evidence(a.data());
+  CHECK(kept >= 1.0);
+  CHECK(kept <= 4.0);
+  CHECK(l.evidence(b.data()) == 0.0);  // the generalizer answers there, but nobody taught it
+  double p[3];
+  l.posterior(a.data(), p);
+  const double taught = l.confidence(a.data(), p);
+  l.posterior(b.data(), p);
+  CHECK(l.confidence(b.data(), p) < taught);
+  CHECK(taught > 0.0);
+  CHECK(taught <= 1.0);
+}

@@ -93,6 +93,11 @@ class StateLearner final : public Learner {
   void posterior(const int* states, double* out) const override;
   int act(const int* states) const override;
   double stored() const override { return stored_; }  // data in every mode's stores
+  // Asking (design.md §4.12): the data the current mode's store of s holds (0: the current policy
+  // was never taught s, whatever the generalizer says), and the degree of confidence of the best
+  // behavior given that evidence.
+  double evidence(const int* states) const override;
+  double confidence(const int* states, const double* belief) const override;
 
   // How posterior(s) answers.
   enum Source : int { kOwn = 0, kNearest = 1, kMapped = 2, kPrevious = 3, kUniform = 4 };
