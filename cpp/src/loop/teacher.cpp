@@ -254,9 +254,11 @@ int PolicyTeacher::act_levels(Policy policy, const int* s) {
   const bool long_left = seen(0) && seen(1) && seen(2), long_right = seen(5) && seen(6) && seen(7);
   if (policy == Policy::avoid) {
     // 1. anything near within +-50 deg: turn away from the heavier side (balanced: right);
-    // 2. a wall along a side: leave it (as approach does: walls are not what the pair is about);
-    // 3. anything seen straight ahead (+-10 deg): turn away from it; 4. else forward.
+    // 2. near at +-90 deg on one side only: turn away (keep clear of what it passes);
+    // 3. a wall along a side: leave it (as approach does: walls are not what the pair is about);
+    // 4. anything seen straight ahead (+-10 deg): turn away from it; 5. else forward.
     if (count_at_most(s, kWide, 0) > 0) return side_of(s, kWide, 0) < 0 ? L : R;
+    if (near(0) != near(7)) return near(0) ? R : L;
     if (long_right && !long_left) return L;
     if (long_left && !long_right) return R;
     if (count_at_most(s, kCentre, 1) > 0) return side_of(s, kCentre, 1) < 0 ? L : R;
