@@ -10,37 +10,66 @@ Networks (same for every engine, same evidence, answers checked equal before tim
             query object (Python call and batch) runs one pass towards its target.
 Engines: ours in C++ (per-query API, loop inside C++), ours from Python (one call per query, and one
 batch call), plain numpy (per query and batched), pgmpy (BeliefPropagation, VariableElimination) and
-pyAgrum (LazyPropagation) when importable.
+pyAgrum (LazyPropagation) when importable. Each alternative is used the way a competent user would:
+  pyAgrum   one LazyPropagation engine built once, the query variable its only target, hard evidence
+            added once and then changed (chgEvidence) only on the variables whose state differs from
+            the previous query; makeInference + posterior per query.
+  numpy     batched naive Bayes (behavior network): in log space, one matrix product of the one-hot
+            states (N, sum of cards) with the stacked log-CPT (sum of cards, |B|), plus the binary
+            form (states @ log-ratio), each at 20k, 100k and 1M rows against our batch on the same
+            rows; one BLAS thread (OPENBLAS_NUM_THREADS=1 etc. set before numpy is imported, and
+            threadpoolctl when importable), since ours runs on one thread. The polytree: one einsum
+            with a precomputed contraction path.
 
-Timing: B blocks; in every block each engine sweeps its rows once, engines interleaved, so the
-ratios to ours are taken pair by pair inside a block. Reported: the median over blocks of µs per
-query and of the per-block ratio to ours (per-query rows against ours per Python call, batched rows
-against our batch, the C++ row against itself).
+Timing: B blocks; in every block each engine sweeps its rows once, engines interleaved (the order
+reversed every other block), so the ratios to ours are taken pair by pair inside a block. Reported:
+the median over blocks of µs per query and of the per-block ratio to ours (per-query rows against
+ours per Python call, batched rows against our batch on the same number of rows, the C++ row
+against itself).
 
 Usage: python3 bench/bench_network.py [--quick] [--json out.json]
 """
 import argparse
+import os
 import sys
 import time
 import warnings
 from pathlib import Path
 
-import numpy as np
+# Ours runs on one thread: so does the BLAS under numpy (set before numpy is first imported).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from protocol import row, write_rows  # noqa: E402
 
-import rapidadapt as ra
-from rapidadapt import _bench, _core
+import rapidadapt as ra  # noqa: E402
+from rapidadapt import _bench  # noqa: E402
 
-FULL = dict(blocks=7, cpp_rows=2000, cpp_repeats=50, call_rows=2000, batch_rows=100_000,
-            numpy_call_rows=2000, numpy_batch_rows=100_000, pgmpy_rows=30, agrum_rows=500,
-            poly_cpp_repeats=20, poly_call_rows=500, poly_batch_rows=5000, poly_numpy_call_rows=200,
-            poly_numpy_batch_rows=2000, poly_pgmpy_rows=10, poly_agrum_rows=200)
-QUICK = dict(blocks=2, cpp_rows=20, cpp_repeats=2, call_rows=20, batch_rows=200,
-             numpy_call_rows=20, numpy_batch_rows=200, pgmpy_rows=2, agrum_rows=5,
-             poly_cpp_repeats=2, poly_call_rows=10, poly_batch_rows=50, poly_numpy_call_rows=5,
-             poly_numpy_batch_rows=20, poly_pgmpy_rows=2, poly_agrum_rows=5)
+
+def one_blas_thread():
+    """A context that holds numpy's BLAS to one thread (threadpoolctl, when importable: needed
+    where numpy was imported before this module, e.g. under pytest), and a note saying how."""
+    try:
+        from threadpoolctl import threadpool_info, threadpool_limits
+    except ImportError:
+        import contextlib
+        return contextlib.nullcontext(), "BLAS threads: OPENBLAS_NUM_THREADS=" + os.environ.get("OPENBLAS_NUM_THREADS", "?")
+    limits = threadpool_limits(limits=1, user_api="blas")
+    threads = sorted({i.get("num_threads") for i in threadpool_info() if i.get("user_api") == "blas"})
+    return limits, f"BLAS threads {threads} (threadpoolctl)"
+
+# batch_sizes: rows per batch call; ours and numpy run the same rows at every size.
+FULL = dict(blocks=7, cpp_rows=2000, cpp_repeats=50, call_rows=2000, batch_sizes=(20_000, 100_000, 1_000_000),
+            numpy_call_rows=2000, pgmpy_rows=30, agrum_rows=500,
+            poly_cpp_repeats=20, poly_call_rows=500, poly_batch_sizes=(2000,), poly_numpy_call_rows=200,
+            poly_pgmpy_rows=10, poly_agrum_rows=500)
+QUICK = dict(blocks=2, cpp_rows=20, cpp_repeats=2, call_rows=20, batch_sizes=(200, 1000),
+             numpy_call_rows=20, pgmpy_rows=2, agrum_rows=5,
+             poly_cpp_repeats=2, poly_call_rows=10, poly_batch_sizes=(20,), poly_numpy_call_rows=5,
+             poly_pgmpy_rows=2, poly_agrum_rows=5)
 CHECK_ROWS = 5
 TOLERANCE = 1e-9
 
@@ -102,6 +131,8 @@ def polytree_spec(rng, rows, n=20):
 # --- engines: each returns (setup, per-row function or batch function) ---------------------------
 
 def numpy_behavior(spec):
+    """Naive Bayes in numpy: a per-query product, and batched in log space (what a competent user
+    writes: one matrix product with the log-CPT, then a stable softmax)."""
     prior = spec.cpts[0]
     cols = np.stack([c.T for c in spec.cpts[1:]])  # (8, 2, 3): cols[i, s] = P(S_i = s | B)
     idx = np.arange(cols.shape[0])
@@ -110,11 +141,33 @@ def numpy_behavior(spec):
         p = prior * np.prod(cols[idx, row], axis=0)
         return p / p.sum()
 
-    def batch(states):
-        p = prior * np.prod(cols[idx, states], axis=1)
-        return p / p.sum(axis=1, keepdims=True)
+    cards = [spec.cards[v] for v in spec.observed]
+    offsets = np.concatenate([[0], np.cumsum(cards)[:-1]]).astype(np.int64)
+    log_cpt = np.concatenate([np.log(spec.cpts[v]).T for v in spec.observed])  # (sum cards, |B|)
+    log_prior = np.log(prior)
 
-    return call, batch
+    def softmax(logp):
+        logp -= logp.max(axis=1, keepdims=True)
+        np.exp(logp, out=logp)
+        logp /= logp.sum(axis=1, keepdims=True)
+        return logp
+
+    def one_hot(states):
+        onehot = np.zeros((len(states), log_cpt.shape[0]))
+        np.put_along_axis(onehot, states + offsets, 1.0, axis=1)
+        return softmax(onehot @ log_cpt + log_prior)
+
+    batched = {"numpy, batched (one-hot @ log-CPT)": one_hot}
+    if all(c == 2 for c in cards):
+        # Binary sensors: log P(s | B) = log P(0 | B) + s (log P(1 | B) - log P(0 | B)).
+        log_ratio = log_cpt[1::2] - log_cpt[0::2]
+        base = log_cpt[0::2].sum(axis=0) + log_prior
+
+        def binary(states):
+            return softmax(states.astype(np.float64) @ log_ratio + base)
+
+        batched["numpy, batched (binary: states @ log-ratio)"] = binary
+    return call, batched
 
 
 def numpy_polytree(spec, batch_rows):
@@ -146,7 +199,7 @@ def numpy_polytree(spec, batch_rows):
         p = np.einsum(*operands(ev), [n, spec.target], optimize=path)
         return p / p.sum(axis=1, keepdims=True)
 
-    return call, batch
+    return call, {"numpy, batched (einsum)": batch}
 
 
 def pgmpy_engines(spec):
@@ -204,12 +257,22 @@ def agrum_engine(spec):
         table = spec.cpts[v].reshape(-1, spec.cards[v])
         for r, config in enumerate(np.ndindex(*[spec.cards[p] for p in ps])):
             bn.cpt(name)[{spec.names[p]: int(s) for p, s in zip(ps, config)}] = table[r].tolist()
+    # Built once; the query variable is the only target; hard evidence on every observed variable,
+    # changed only where the state differs from the previous query.
     ie = gum.LazyPropagation(bn)
-    target = spec.names[spec.target]
-    names = [spec.names[v] for v in spec.observed]
+    target = bn.idFromName(spec.names[spec.target])
+    ie.addTarget(target)
+    observed = [bn.idFromName(spec.names[v]) for v in spec.observed]
+    for node in observed:
+        ie.addEvidence(node, 0)
+    last = [0] * len(observed)
 
     def call(row):
-        ie.setEvidence(dict(zip(names, (int(s) for s in row))))
+        for k, s in enumerate(row):
+            s = int(s)
+            if s != last[k]:
+                ie.chgEvidence(observed[k], s)
+                last[k] = s
         ie.makeInference()
         return ie.posterior(target).toarray()
 
@@ -239,8 +302,15 @@ def check(label, answers, reference, notes):
     return err
 
 
+def batch_label(label, rows):
+    return f"{label}, {rows:,} rows"
+
+
+AGRUM_NOTE = "engine built once, target the query variable only, evidence changed only where it differs"
+
+
 def bench_network(title, spec, cfg, prefix):
-    """Returns rows: dicts with engine, mode, us (median), ratio (median of per-block ratios)."""
+    """Returns rows: dicts with engine, us (median), ratio (median of per-block ratios), vs, note."""
     c = lambda key: cfg[(prefix + key) if (prefix + key) in cfg else key]  # noqa: E731
     net = spec.ours()
     names = [spec.names[v] for v in spec.observed]
@@ -249,10 +319,12 @@ def bench_network(title, spec, cfg, prefix):
     states = spec.states
     reference = query(states[:CHECK_ROWS])
     notes, skipped = [], []
+    sizes = list(c("batch_sizes"))
 
-    np_call, np_batch = numpy_behavior(spec) if prefix == "" else numpy_polytree(spec, c("numpy_batch_rows"))
+    np_call, np_batched = numpy_behavior(spec) if prefix == "" else numpy_polytree(spec, max(sizes))
     check("numpy per query", [np_call(r) for r in states[:CHECK_ROWS]], reference, notes)
-    check("numpy batched", np_batch(states[:CHECK_ROWS]), reference, notes)
+    for label, batch in np_batched.items():
+        check(label, batch(states[:CHECK_ROWS]), reference, notes)
     # The C++ per-query API: same answers as the query object (it sets evidence, then belief).
     for r in range(CHECK_ROWS):
         for name, s in zip(names, states[r]):
@@ -283,28 +355,34 @@ def bench_network(title, spec, cfg, prefix):
     rows_for = {"ours, Python call": c("call_rows"), "numpy, per query": c("numpy_call_rows"),
                 "pgmpy BeliefPropagation": c("pgmpy_rows"), "pgmpy VariableElimination": c("pgmpy_rows"),
                 "pyAgrum LazyPropagation": c("agrum_rows")}
-    batch_rows = {"ours, Python batch": c("batch_rows"), "numpy, batched": c("numpy_batch_rows")}
-    big = np.resize(states, (max(batch_rows.values()), states.shape[1]))
-    samples = {k: [] for k in ["ours, C++"] + list(per_call) + list(batch_rows)}
+    # Batched: ours and every numpy form on the same rows, at every size.
+    big = np.ascontiguousarray(np.resize(states, (max(sizes), states.shape[1])))
+    batched, ref_of = {}, {"ours, C++": "ours, C++"}
+    for n in sizes:
+        ours_label = batch_label("ours, Python batch", n)
+        batched[ours_label] = (query, big[:n])
+        ref_of[ours_label] = ours_label
+        for label, batch in np_batched.items():
+            batched[batch_label(label, n)] = (batch, big[:n])
+            ref_of[batch_label(label, n)] = ours_label
+    for label in per_call:
+        ref_of[label] = "ours, Python call"
     cpp_rows = states[:c("cpp_rows")]
-    for _ in range(cfg["blocks"]):
-        samples["ours, C++"].append(_bench.time_single_queries(net, target, names, cpp_rows, c("cpp_repeats")) / 1e3)
-        for label, call in per_call.items():
-            samples[label].append(time_rows(call, states[:rows_for[label]]))
-        samples["ours, Python batch"].append(time_batch(query, big[:batch_rows["ours, Python batch"]]))
-        samples["numpy, batched"].append(time_batch(np_batch, big[:batch_rows["numpy, batched"]]))
-
-    def ref_of(label):
-        if label == "ours, C++":
-            return "ours, C++"
-        return "ours, Python batch" if label in batch_rows else "ours, Python call"
+    timed = [("ours, C++", lambda: _bench.time_single_queries(net, target, names, cpp_rows, c("cpp_repeats")) / 1e3)]
+    timed += [(label, lambda call=call, rows=states[:rows_for[label]]: time_rows(call, rows)) for label, call in per_call.items()]
+    timed += [(label, lambda fn=fn, rows=rows: time_batch(fn, rows)) for label, (fn, rows) in batched.items()]
+    samples = {label: [] for label, _ in timed}
+    for block in range(cfg["blocks"]):
+        for label, measure in (timed if block % 2 == 0 else reversed(timed)):
+            samples[label].append(measure())
 
     table = []
     for label, ts in samples.items():
-        ref = samples[ref_of(label)]
+        ref = samples[ref_of[label]]
         ratios = [t / r for t, r in zip(ts, ref)]
+        note = AGRUM_NOTE if label.startswith("pyAgrum") else ""
         table.append(dict(network=title, engine=label, us=float(np.median(ts)), us_min=float(np.min(ts)),
-                          us_max=float(np.max(ts)), ratio=float(np.median(ratios)), vs=ref_of(label)))
+                          us_max=float(np.max(ts)), ratio=float(np.median(ratios)), vs=ref_of[label], note=note))
     return table, notes, skipped
 
 
@@ -315,27 +393,35 @@ def print_table(table):
         print(f"| {row['network']} | {row['engine']} | {row['us']:.4g} | {row['ratio']:.3g}× | {row['vs']} |")
 
 
-# The issue's targets: (network, engine, "us" or "ratio", bound, "<=" or ">=").
+# The issue's targets: (network, engine or engine prefix, "us" or "ratio", bound, "<=" or ">="). A
+# prefix applies to every batch size ("ours, Python batch" -> "ours, Python batch, 20,000 rows", ...).
 TARGETS = [
     ("behavior (3 x 8 binary)", "ours, C++", "us", 0.1, "<="),
     ("behavior (3 x 8 binary)", "ours, Python call", "us", 1.0, "<="),
     ("behavior (3 x 8 binary)", "pyAgrum LazyPropagation", "ratio", 100.0, ">="),
     ("behavior (3 x 8 binary)", "ours, Python batch", "us", 0.05, "<="),
-    ("behavior (3 x 8 binary)", "numpy, batched", "ratio", 5.0, ">="),
+    ("behavior (3 x 8 binary)", "numpy, batched (one-hot @ log-CPT)", "ratio", 5.0, ">="),
     ("20-node polytree", "ours, C++", "us", 10.0, "<="),
 ]
 
 
+def target_of(network, engine):
+    for t_network, prefix, key, bound, op in TARGETS:
+        if network == t_network and (engine == prefix or engine.startswith(prefix + ", ")):
+            return key, bound, op
+    return None
+
+
 def print_targets(table):
-    found = {(row["network"], row["engine"]): row for row in table}
     for network, engine, key, bound, op in TARGETS:
-        row = found.get((network, engine))
-        if row is None:
+        rows = [r for r in table if r["network"] == network and target_of(network, r["engine"]) == (key, bound, op)
+                and r["engine"].startswith(engine)]
+        if not rows:
             print(f"- target {network} / {engine} {key} {op} {bound}: not measured (engine skipped)")
-            continue
-        ok = row[key] <= bound if op == "<=" else row[key] >= bound
-        unit = "µs" if key == "us" else "× ours"
-        print(f"- target {network} / {engine}: {row[key]:.4g} {unit} {op} {bound}: {'met' if ok else 'MISSED'}")
+        for row in rows:
+            ok = row[key] <= bound if op == "<=" else row[key] >= bound
+            unit = "µs" if key == "us" else "× ours"
+            print(f"- target {network} / {row['engine']}: {row[key]:.4g} {unit} {op} {bound}: {'met' if ok else 'MISSED'}")
 
 
 def main(argv=None):
@@ -345,14 +431,19 @@ def main(argv=None):
     args = parser.parse_args(argv)
     cfg = QUICK if args.quick else FULL
     rng = np.random.default_rng(20261214)
-    behavior = behavior_spec(rng, max(cfg["call_rows"], cfg["cpp_rows"], cfg["numpy_call_rows"], CHECK_ROWS))
-    poly = polytree_spec(rng, max(cfg["poly_call_rows"], cfg["poly_numpy_call_rows"], CHECK_ROWS))
+    behavior = behavior_spec(rng, max(cfg["call_rows"], cfg["cpp_rows"], cfg["numpy_call_rows"], cfg["agrum_rows"],
+                                      cfg["pgmpy_rows"], CHECK_ROWS))
+    poly = polytree_spec(rng, max(cfg["poly_call_rows"], cfg["poly_numpy_call_rows"], cfg["poly_agrum_rows"],
+                                  cfg["poly_pgmpy_rows"], CHECK_ROWS))
     results = {"mode": "quick" if args.quick else "full", "table": [], "notes": [], "skipped": []}
-    for title, spec, prefix in [("behavior (3 x 8 binary)", behavior, ""), ("20-node polytree", poly, "poly_")]:
-        table, notes, skipped = bench_network(title, spec, cfg, prefix)
-        results["table"] += table
-        results["notes"] += [f"{title}: {n}" for n in notes]
-        results["skipped"] += sorted(set(skipped) - set(results["skipped"]))
+    blas, blas_note = one_blas_thread()
+    with blas:
+        for title, spec, prefix in [("behavior (3 x 8 binary)", behavior, ""), ("20-node polytree", poly, "poly_")]:
+            table, notes, skipped = bench_network(title, spec, cfg, prefix)
+            results["table"] += table
+            results["notes"] += [f"{title}: {n}" for n in notes]
+            results["skipped"] += sorted(set(skipped) - set(results["skipped"]))
+    results["notes"].append(f"numpy: {blas_note}")
     print(f"# belief network benchmark ({results['mode']} mode, {cfg['blocks']} blocks)")
     print_table(results["table"])
     for note in results["notes"]:
@@ -367,17 +458,17 @@ def main(argv=None):
 
 def protocol_rows(results) -> list[dict]:
     """The bench/README.md protocol: one table per network; targets from TARGETS."""
-    targets = {(n, e): (key, bound, op) for n, e, key, bound, op in TARGETS}
     rows = []
     for r in results["table"]:
-        target = targets.get((r["network"], r["engine"]))
+        target = target_of(r["network"], r["engine"])
         text = meets = None
         if target:
             key, bound, op = target
             text = f"{op} {bound:g} {'us' if key == 'us' else 'x ours'}"
             meets = r[key] <= bound if op == "<=" else r[key] >= bound
         rows.append(row(f"belief network: {r['network']}", r["engine"], "us", [r["us_min"], r["us"], r["us_max"]],
-                        ratio_to_ours=r["ratio"], target=text, meets_target=meets, note=f"ratio against {r['vs']}"))
+                        ratio_to_ours=r["ratio"], target=text, meets_target=meets,
+                        note="; ".join(filter(None, [r["note"], f"ratio against {r['vs']}"]))))
     for why in results["skipped"]:
         rows.append(row("belief network: skipped anchors", why, "us", [float("nan")], note="not importable"))
     return rows

@@ -19,10 +19,19 @@ def test_bench_network_quick(capsys):
     assert results["mode"] == "quick"
     engines = {(row["network"], row["engine"]) for row in results["table"]}
     for network in ["behavior (3 x 8 binary)", "20-node polytree"]:
-        for engine in ["ours, C++", "ours, Python call", "ours, Python batch", "numpy, per query", "numpy, batched"]:
+        for engine in ["ours, C++", "ours, Python call", "numpy, per query"]:
             assert (network, engine) in engines
-        for check in ["numpy per query", "numpy batched"]:
-            assert f"{network}: {check}: answers equal to ours" in "\n".join(results["notes"])
+        for prefix in ["ours, Python batch, ", "numpy, batched ("]:  # one row per batch size
+            assert any(n == network and e.startswith(prefix) for n, e in engines), (network, prefix)
+        for check in ["numpy per query", "numpy, batched ("]:
+            assert f"{network}: {check}" in "\n".join(results["notes"])
+        notes = [n for n in results["notes"] if n.startswith(f"{network}: numpy")]
+        assert all("answers equal to ours" in n for n in notes)
+    # Batched rows: ours and numpy on the same rows, each numpy row against our row of its size.
+    for row in results["table"]:
+        if row["engine"].startswith("numpy, batched"):
+            rows = row["engine"][row["engine"].rindex("), ") + 1:]  # ", 1,000 rows"
+            assert row["vs"] == "ours, Python batch" + rows, row
     for row in results["table"]:
         assert row["us"] > 0 and row["ratio"] > 0
     for anchor in ["pgmpy", "pyAgrum"]:
@@ -45,4 +54,4 @@ def test_bench_network_quick_without_anchors(monkeypatch, capsys):
     assert not any(row["engine"].startswith(("pgmpy", "pyAgrum")) for row in results["table"])
     assert "skipped rows: pgmpy not importable" in out
     assert "skipped rows: pyAgrum not importable" in out
-    assert any(row["engine"] == "numpy, batched" for row in results["table"])
+    assert any(row["engine"].startswith("numpy, batched (") for row in results["table"])
