@@ -2,7 +2,11 @@
 
 Ticks: the policy_static_thesis scenario (avoid -> approach, 8 ray casts, 3 physics sub-steps, a policy
 learner with 9 evidence stores) run by rapidadapt-run, by ControlLoop.run from Python, and by the
-plain Python loop a user would write without our loop (same world, teacher and learner calls).
+plain Python loop a user would write without our loop (same world, teacher and learner calls). All
+three run the same simulated duration, i.e. the same ticks of the same run: the plain loop's
+trajectory is checked equal to ControlLoop.run's pose log (the robot is in contact on most ticks
+late in the run, so a shorter run would be cheaper per tick). The sides alternate their order from
+block to block; ratios are taken pair by pair within a block.
 Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick)."""
 from __future__ import annotations
 
@@ -15,7 +19,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from protocol import parse_args, row, write_rows  # noqa: E402
+from protocol import median, parse_args, row, write_rows  # noqa: E402
 
 import rapidadapt as ra  # noqa: E402
 
@@ -47,14 +51,17 @@ def loop_us_per_tick(seconds: float) -> float:
     return 1e6 * (time.perf_counter() - start) / log["time"].size
 
 
-def plain_python_us_per_tick(seconds: float) -> float:
-    """The same tick written in Python over our World, teacher and learner (no ControlLoop)."""
+def plain_python_loop(seconds: float, record=None) -> float:
+    """The same tick written in Python over our World, teacher and learner (no ControlLoop); µs per
+    tick. `record`, a list, gets (pose before the tick, in contact after it) per tick (untimed use)."""
     world = ra.World("static_obstacle", seed=1, config=ra.WorldConfig(speed=0.3, turn_rate_deg=45))
     teacher = ra.PolicyTeacher([(0, "avoid"), (1200, "approach")], seed=1)
     learner = ra.PolicyLearner(3, [2] * 8)
     ticks = int(round(seconds * 20))
     start = time.perf_counter()
     for _ in range(ticks):
+        if record is not None:
+            record.append(world.pose())
         states = world.states()
         command = teacher.command(world.time, world)
         if command is not None:
@@ -62,28 +69,58 @@ def plain_python_us_per_tick(seconds: float) -> float:
         belief = learner.posterior(states)
         world.apply(command if command is not None else int(belief.argmax()))
         world.advance(0.05)
+        if record is not None:
+            record[-1] = (record[-1], bool(world.in_contact))
         if teacher.episode_over(world.time, world):
             world.restart()
     return 1e6 * (time.perf_counter() - start) / ticks
 
 
+def plain_python_us_per_tick(seconds: float) -> float:
+    return plain_python_loop(seconds)
+
+
+def same_run(seconds: float) -> tuple[float, float]:
+    """The plain loop against ControlLoop.run over the same duration: largest pose difference (m or
+    rad, per tick) and the share of ticks on which the robot is in contact."""
+    import numpy as np
+
+    record = []
+    plain_python_loop(seconds, record)
+    log = ra.scenario("policy_static_thesis", duration_s=seconds).run(seconds, progress=False)
+    ours = np.asarray(log["pose"], dtype=float)
+    theirs = np.asarray([pose for pose, _ in record], dtype=float)
+    if ours.shape != theirs.shape:
+        raise SystemExit(f"plain Python loop ran {len(theirs)} ticks, ControlLoop.run {len(ours)}")
+    diff = np.abs(ours - theirs)
+    diff[:, 2] = np.abs(np.angle(np.exp(1j * (ours[:, 2] - theirs[:, 2]))))
+    return float(diff.max()), sum(c for _, c in record) / len(record)
+
+
 def tick_rows(quick: bool) -> list[dict]:
     seconds, blocks = (30.0, 3) if quick else (600.0, 7)
-    exe, loop, plain = [], [], []
-    for _ in range(blocks):
-        exe.append(exe_us_per_tick(seconds))
-        loop.append(loop_us_per_tick(seconds))
-        plain.append(plain_python_us_per_tick(seconds / 10))  # ~100x slower: fewer ticks per block
-    ratios = sorted(p / e for p, e in zip(plain, exe))
-    exe_median = sorted(exe)[len(exe) // 2]
+    sides = [("exe", exe_us_per_tick), ("loop", loop_us_per_tick), ("plain", plain_python_us_per_tick)]
+    times = {name: [] for name, _ in sides}
+    for block in range(blocks):
+        for name, fn in (sides if block % 2 == 0 else reversed(sides)):
+            times[name].append(fn(seconds))  # every side the same simulated duration
+    exe, loop, plain = times["exe"], times["loop"], times["plain"]
+    exe_median = median(exe)
+    difference, contact = same_run(seconds)
+    if difference > 1e-9:
+        raise SystemExit(f"plain Python loop left ControlLoop.run's trajectory (max pose difference {difference:.3g})")
     name = "full control tick, policy_static_thesis (world + learning + inference + log)"
+    work = f"{seconds:g} s simulated ({int(round(seconds * 20))} ticks) on every side"
     return [
         row(name, "rapidadapt-run (C++)", "us", exe, ratio_to_ours=1.0, target="<= 5 us (>= 200,000 ticks/s)",
-            meets_target=exe_median <= 5.0, note=f"{1e6 / exe_median:,.0f} ticks/s"),
+            meets_target=exe_median <= 5.0, note=f"{1e6 / exe_median:,.0f} ticks/s; {work}"),
         row(name, "ControlLoop.run from Python", "us", loop,
-            ratio_to_ours=sorted(l / e for l, e in zip(loop, exe))[len(exe) // 2]),
-        row(name, "plain Python loop over World/teacher/learner", "us", plain, ratio_to_ours=ratios[len(ratios) // 2],
-            note="what a user writes without ControlLoop; ratio pair by pair"),
+            ratio_to_ours=median(l / e for l, e in zip(loop, exe))),
+        row(name, "plain Python loop over World/teacher/learner", "us", plain,
+            ratio_to_ours=median(p / e for p, e in zip(plain, exe)),
+            note=f"what a user writes without ControlLoop (no log); the same trajectory as ControlLoop.run "
+                 f"(max pose difference {difference:.1g}); robot in contact on {100 * contact:.0f} % of the ticks; "
+                 f"ratio pair by pair"),
     ]
 
 
