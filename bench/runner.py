@@ -20,15 +20,28 @@ BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
 
 
+# A full run writes the committed results; a quick run (checks, not figures) writes elsewhere unless
+# --results / --json-dir say otherwise, so it never overwrites them.
+FULL_RESULTS, FULL_JSON = BENCH_DIR / "results.md", BENCH_DIR / "out" / "json"
+QUICK_RESULTS, QUICK_JSON = REPO / "build" / "bench-quick" / "results.md", REPO / "build" / "bench-quick" / "json"
+
+
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="bench/run", description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="tiny repetition counts: seconds in total (for the tests)")
     p.add_argument("--only", nargs="*", default=None, metavar="NAME",
                    help="run only these modules, e.g. confidence memory (default: all bench_*.py)")
-    p.add_argument("--results", type=Path, default=BENCH_DIR / "results.md", help="where to write the table")
-    p.add_argument("--json-dir", type=Path, default=BENCH_DIR / "out" / "json", help="where each module's rows go")
+    p.add_argument("--results", type=Path, default=None,
+                   help="where to write the table (default bench/results.md; with --quick build/bench-quick/results.md)")
+    p.add_argument("--json-dir", type=Path, default=None,
+                   help="where each module's rows go (default bench/out/json; with --quick build/bench-quick/json)")
     p.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed per module")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if args.results is None:
+        args.results = QUICK_RESULTS if args.quick else FULL_RESULTS
+    if args.json_dir is None:
+        args.json_dir = QUICK_JSON if args.quick else FULL_JSON
+    return args
 
 
 def modules(only) -> list[Path]:
@@ -43,8 +56,12 @@ def modules(only) -> list[Path]:
 
 
 def child_env() -> dict:
-    """The modules import rapidadapt; in a source tree built with RAPIDADAPT_DEV_INPLACE that is python/."""
+    """The modules import rapidadapt; in a source tree built with RAPIDADAPT_DEV_INPLACE that is python/.
+    The BLAS under numpy/scipy gets one thread (unless the caller set it), as ours runs on one; it
+    is set here because it must be set before numpy is imported."""
     env = dict(os.environ)
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")
     dev = REPO / "python"
     try:
         import rapidadapt  # noqa: F401
@@ -99,7 +116,8 @@ def main(argv=None) -> int:
     started = datetime.datetime.now(datetime.timezone.utc)
     command = "bench/run " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     header = [("Run", [("date", started.strftime("%Y-%m-%d %H:%M UTC")), ("command", f"`{command.strip()}`"),
-                       ("mode", "quick (tiny repetition counts: checks, not figures)" if args.quick else "full")]),
+                       ("mode", "quick (tiny repetition counts: checks, not figures)" if args.quick else "full"),
+                       ("BLAS threads", f"OPENBLAS_NUM_THREADS={env['OPENBLAS_NUM_THREADS']} (ours runs on one thread)")]),
               ("Machine", machine.machine())]
     sections, failed = [], 0
     for path in modules(args.only):

@@ -35,8 +35,9 @@ PYBIND11_MODULE(_bench, m) {
         "ns per evaluation (one row of alpha (N, m) -> its full change vector), timed inside C++.");
   m.def("timing_sink", &timing_sink, "Sum of every kernel's results (keeps the work observable).");
 
-  m.def("time_world_ticks", &time_world_ticks, "world"_a, "ticks"_a, "dt"_a = 0.05,
-        "Nanoseconds per world tick (apply + advance(dt)), timed in a C++ loop.");
+  m.def("time_world_ticks", &time_world_ticks, "world"_a, "ticks"_a, "dt"_a = 0.05, "behavior"_a = -1,
+        "Nanoseconds per world tick (apply + advance(dt)), timed in a C++ loop; behavior < 0: the "
+        "40 forward / 20 left pattern, otherwise that behavior every tick.");
 
   m.def("time_single_queries",
         [](BeliefNetwork& net, const std::string& target, const std::vector<std::string>& observed,

@@ -93,3 +93,19 @@ def test_a_failed_module_says_why():
              "ModuleNotFoundError: No module named 'pyAgrum'\n")
     assert runner.why_failed(error) == "exit status 1: ModuleNotFoundError: No module named 'pyAgrum'"
     assert runner.why_failed("timed out after 5 s") == "timed out after 5 s"
+
+
+def test_quick_results_go_elsewhere():
+    """bench/run --quick never overwrites the committed full bench/results.md (nor the full JSON)."""
+    import importlib
+    import sys as _sys
+
+    if str(REPO) not in _sys.path:
+        _sys.path.insert(0, str(REPO))
+    runner = importlib.import_module("bench.runner")
+    quick, full = runner.parse_args(["--quick"]), runner.parse_args([])
+    assert full.results == REPO / "bench" / "results.md"
+    assert quick.results != full.results and quick.json_dir != full.json_dir
+    assert quick.results.parent.parent == REPO / "build"
+    chosen = runner.parse_args(["--quick", "--results", "elsewhere.md", "--json-dir", "j"])
+    assert chosen.results.name == "elsewhere.md" and chosen.json_dir.name == "j"
