@@ -386,6 +386,46 @@ def bench_network(title, spec, cfg, prefix):
     return table, notes, skipped
 
 
+def bench_call_overhead(spec, cfg):
+    """Python call overhead of the per-tick learner calls (issue 18's goal: <= 0.3 us per call for
+    PolicyLearner.posterior and act), beside a BeliefQuery call on the same network shape. Rows are
+    prebuilt 1-D arrays (what World.states() hands over), so a figure holds the call and not the
+    row indexing; int64 (World.states()'s dtype) and int32 inputs."""
+    learner = ra.PolicyLearner(3, [2] * (len(spec.cards) - 1))
+    rng = np.random.default_rng(7)
+    teach = spec.states[: max(CHECK_ROWS, 50)]
+    for r in teach:
+        learner.observe(r, int(rng.integers(3)))
+    query = spec.ours().query(spec.names[spec.target], [spec.names[v] for v in spec.observed])
+    n = cfg["call_rows"]
+    rows64 = [np.ascontiguousarray(r) for r in spec.states[:n]]
+    rows32 = [r.astype(np.int32) for r in rows64]
+    for r64, r32 in zip(rows64[:CHECK_ROWS], rows32[:CHECK_ROWS]):
+        if not (np.array_equal(learner.posterior(r64), learner.posterior(r32))
+                and learner.act(r64) == learner.act(r32) == int(np.argmax(learner.posterior(r64)))):
+            raise SystemExit("PolicyLearner: int32 and int64 states answer differently")
+    timed = [("BeliefQuery call (ours, int64 states)", query, rows64),
+             ("PolicyLearner.posterior, int64 states", learner.posterior, rows64),
+             ("PolicyLearner.posterior, int32 states", learner.posterior, rows32),
+             ("PolicyLearner.act, int64 states", learner.act, rows64),
+             ("PolicyLearner.act, int32 states", learner.act, rows32)]
+    samples = {label: [] for label, _, _ in timed}
+    for block in range(cfg["blocks"]):
+        for label, fn, rows in (timed if block % 2 == 0 else reversed(timed)):
+            start = time.perf_counter()
+            for r in rows:
+                fn(r)
+            samples[label].append((time.perf_counter() - start) / len(rows) * 1e6)
+    ref = samples[timed[0][0]]
+    table = []
+    for label, ts in samples.items():
+        table.append(dict(network="Python call overhead (3 behaviors x 8 binary sensors)", engine=label,
+                          us=float(np.median(ts)), us_min=float(np.min(ts)), us_max=float(np.max(ts)),
+                          ratio=float(np.median([t / r for t, r in zip(ts, ref)])), vs=timed[0][0],
+                          note="per call on prebuilt 1-D rows"))
+    return table
+
+
 def print_table(table):
     print("| network | engine | median µs/query | ratio to ours (pair by pair) | ours = |")
     print("|---|---|---:|---:|---|")
@@ -402,6 +442,8 @@ TARGETS = [
     ("behavior (3 x 8 binary)", "ours, Python batch", "us", 0.05, "<="),
     ("behavior (3 x 8 binary)", "numpy, batched (one-hot @ log-CPT)", "ratio", 5.0, ">="),
     ("20-node polytree", "ours, C++", "us", 10.0, "<="),
+    ("Python call overhead (3 behaviors x 8 binary sensors)", "PolicyLearner.posterior", "us", 0.3, "<="),
+    ("Python call overhead (3 behaviors x 8 binary sensors)", "PolicyLearner.act", "us", 0.3, "<="),
 ]
 
 
@@ -443,6 +485,7 @@ def main(argv=None):
             results["table"] += table
             results["notes"] += [f"{title}: {n}" for n in notes]
             results["skipped"] += sorted(set(skipped) - set(results["skipped"]))
+        results["table"] += bench_call_overhead(behavior, cfg)
     results["notes"].append(f"numpy: {blas_note}")
     print(f"# belief network benchmark ({results['mode']} mode, {cfg['blocks']} blocks)")
     print_table(results["table"])
@@ -466,7 +509,8 @@ def protocol_rows(results) -> list[dict]:
             key, bound, op = target
             text = f"{op} {bound:g} {'us' if key == 'us' else 'x ours'}"
             meets = r[key] <= bound if op == "<=" else r[key] >= bound
-        rows.append(row(f"belief network: {r['network']}", r["engine"], "us", [r["us_min"], r["us"], r["us_max"]],
+        benchmark = r["network"] if r["network"].startswith("Python call") else f"belief network: {r['network']}"
+        rows.append(row(benchmark, r["engine"], "us", [r["us_min"], r["us"], r["us_max"]],
                         ratio_to_ours=r["ratio"], target=text, meets_target=meets,
                         note="; ".join(filter(None, [r["note"], f"ratio against {r['vs']}"]))))
     for why in results["skipped"]:
