@@ -1,6 +1,9 @@
 // Python bindings of the core: confidence, keeping rules, evidence stores, learners, measures.
 // Thin: argument conversion and Python conveniences only; every rule lives in the C++ library.
+#include <climits>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl/filesystem.h>
@@ -250,6 +253,50 @@ Eigen::VectorXi checked_states(const PolicyLearner& l, const py::handle& states)
   return s;
 }
 
+// The per-tick calls (posterior, act) take their states without widening or copying when they come
+// as a 1-D C-contiguous int32 or int64 numpy array of the right length (the dtypes World.states()
+// and the logs give): int32 is read in place, int64 is range-checked into a small buffer. Anything
+// else takes checked_states (same answers, same errors).
+class FastStates {
+ public:
+  FastStates(const PolicyLearner& l, const py::handle& states) {
+    const auto n = static_cast<py::ssize_t>(l.sensors());
+    if (py::isinstance<py::array_t<std::int32_t>>(states)) {
+      const auto a = py::reinterpret_borrow<py::array>(states);
+      if (a.ndim() == 1 && a.shape(0) == n && (n <= 1 || a.strides(0) == 4)) {
+        data_ = static_cast<const int*>(a.data());
+        return;
+      }
+    } else if (py::isinstance<py::array_t<std::int64_t>>(states)) {
+      const auto a = py::reinterpret_borrow<py::array>(states);
+      if (a.ndim() == 1 && a.shape(0) == n && (n <= 1 || a.strides(0) == 8)) {
+        const auto* p = static_cast<const std::int64_t*>(a.data());
+        int* out = n <= kSmall ? small_ : (heap_.resize(static_cast<std::size_t>(n)), heap_.data());
+        bool fits = true;
+        for (py::ssize_t i = 0; i < n; ++i) {
+          fits = fits && p[i] >= INT_MIN && p[i] <= INT_MAX;
+          out[i] = static_cast<int>(p[i]);
+        }
+        if (fits) {
+          data_ = out;
+          return;
+        }
+      }
+    }
+    heap_.clear();
+    const Eigen::VectorXi s = checked_states(l, states);  // the general path and its errors
+    heap_.assign(s.data(), s.data() + s.size());
+    data_ = heap_.data();
+  }
+  const int* data() const { return data_; }
+
+ private:
+  static constexpr py::ssize_t kSmall = 64;
+  int small_[kSmall];
+  std::vector<int> heap_;
+  const int* data_ = nullptr;
+};
+
 py::dict policy_trace(const PolicyTrace& t) {
   py::dict d;
   d["prior_kept"] = t.prior_kept;
@@ -289,8 +336,9 @@ void bind_policy(py::module_& m) {
       .def("cpt", [](const PolicyLearner& l, int i) { return RowMatrixXd(l.cpt(i)); }, py::arg("i"))
       .def("posterior",
            [](const PolicyLearner& l, const py::handle& states) {
-             Eigen::VectorXd out(l.behaviors());
-             l.posterior(checked_states(l, states).data(), out.data());
+             const FastStates s(l, states);
+             py::array_t<double> out(l.behaviors());  // written in place: no copy on return
+             l.posterior(s.data(), out.mutable_data());
              return out;
            },
            py::arg("states"))
@@ -303,7 +351,7 @@ void bind_policy(py::module_& m) {
            py::arg("lambdas"))
       .def("posterior_batch", [](const PolicyLearner& l, const py::handle& s) { return l.posterior_batch(int_matrix(s, "states")); },
            py::arg("states"))
-      .def("act", [](const PolicyLearner& l, const py::handle& states) { return l.act(checked_states(l, states).data()); },
+      .def("act", [](const PolicyLearner& l, const py::handle& states) { return l.act(FastStates(l, states).data()); },
            py::arg("states"))
       .def("to_network", &PolicyLearner::to_network,
            "The behavior network B -> S1..Sn with the current prior and CPTs, as a BeliefNetwork.")
