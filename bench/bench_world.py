@@ -1,8 +1,8 @@
 """World tick benchmark: 8 ray casts + one 20 Hz control period of physics (3 sub-steps of 1/60 s by default).
 
 Three sides drive the same run in static_obstacle, in two drives:
-  pattern the robot 40 ticks forward then 20 turning left, over and over (it meets walls and the
-          obstacle now and then);
+  pattern the robot 40 ticks forward then 20 turning left, over and over (from the arena's start it
+          stays clear of the walls: the note gives the share of ticks in contact);
   contact forward every tick after it has run into a wall: it pushes against the wall (in contact
           on every timed tick, checked), so Box2D's contact solver runs every sub-step.
 Sides:
