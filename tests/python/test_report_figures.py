@@ -269,3 +269,38 @@ def test_readme_policy_rows_are_the_generated_ones(results):
 
     out, _ = results
     assert policy.readme_block(out) in (ROOT / "README.md").read_text()
+
+
+def _policy_range(values, unit="", pct=False):
+    """median [min, max] as the headline writes it, by this test's own formatting."""
+    v = sorted(values)
+    med, lo, hi = v[len(v) // 2], v[0], v[-1]
+    if pct:
+        return f"{100 * med:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+    f = (lambda x: "never" if math.isinf(x) else f"{x:.2f}")  # noqa: E731
+    return f"{f(med)} [{f(lo)}, {f(hi)}]{unit}"
+
+
+@pytest.mark.parametrize("target", ["policy-static", "policy-dynamic"])
+def test_policy_headlines_recomputed_from_the_logs(results, target):
+    """The README's policy headline (StateLearner adaptation per switch and autonomy over seeds
+    1–5) from each seed's written log, with tests/python/policy_reference.py's own measures."""
+    from policy_reference import own_measures, read_csv
+
+    out, _ = results
+    key = target.replace("-", "_")
+    folder = out / target
+    per_switch, autonomy = {}, []
+    for seed in SEEDS:
+        stem = folder / f"{key}_state_seed{seed}"
+        spec = json.loads((folder / f"{stem.name}_scenario.json").read_text())
+        log = read_columns(Path(f"{stem}_log.csv"))
+        wand = read_csv(f"{stem}_wanderers.csv") if "dynamic" in key else {}
+        arena = ra.Scenario.from_json(json.dumps({**spec, "duration_s": 0})).world.arena
+        periods, auto = own_measures(spec, log, wand, arena)
+        for k, p in enumerate(periods[1:], start=1):
+            per_switch.setdefault(k, []).append(p[0])
+        autonomy.append(auto[0])
+    adapt = ", ".join(_policy_range(per_switch[k], " s") for k in sorted(per_switch))
+    want = f"{target}: StateLearner adaptation {adapt}; autonomy {_policy_range(autonomy, pct=True)} (5 seeds)"
+    assert headline(readme_block("rapidadapt reproduce all --quiet"), target) == want
