@@ -71,7 +71,8 @@ py::array confidence_change_py(const py::handle& alpha, const py::handle& j, dou
 // What every keeping rule offers in Python: its estimator, a constructor-like repr, value equality.
 template <class Rule>
 py::class_<Rule>& rule_members(py::class_<Rule>& c) {
-  return c.def_property_readonly("estimator", [](const Rule& r) { return to_string(r.estimator); })
+  return c.def_property_readonly("estimator", [](const Rule& r) { return to_string(r.estimator); },
+                                 "How counts become P(B): 'mean' (the Dirichlet mean, (n + 1) / (N + m)) or 'ml' (maximum likelihood, n / N; uniform while N = 0).")
       .def("__repr__", [](const Rule& r) { return describe(r); })
       .def("__eq__", [](const Rule& a, const Rule& b) { return describe(a) == describe(b); }, py::is_operator());
 }
@@ -93,24 +94,43 @@ void bind_rules(py::module_& m) {
            py::kw_only(), py::arg("theta") = 1e-6, py::arg("u") = 0.5, py::arg("criterion") = "decision",
            py::arg("liveness").noconvert() = true, py::arg("forget") = "switch", py::arg("capacity") = 0,
            py::arg("estimator") = "mean")
-      .def_readonly("theta", &SignificanceConfig::theta)
-      .def_readonly("u", &SignificanceConfig::u)
-      .def_property_readonly("criterion", [](const SignificanceConfig& c) { return to_string(c.criterion); })
-      .def_readonly("liveness", &SignificanceConfig::liveness)
-      .def_property_readonly("forget", [](const SignificanceConfig& c) { return to_string(c.forget); })
-      .def_readonly("capacity", &SignificanceConfig::capacity);
+      .def_readonly("theta", &SignificanceConfig::theta, "Significance threshold, 0 < theta < 1: keep when E >= theta.")
+      .def_readonly("u", &SignificanceConfig::u, "Integration limit of the degree of confidence, 0 < u <= 0.5.")
+      .def_property_readonly("criterion", [](const SignificanceConfig& c) { return to_string(c.criterion); },
+                             "'decision' (E of the behavior decided) or 'observed' (of the datum's own behavior).")
+      .def_readonly("liveness", &SignificanceConfig::liveness,
+                    "True: the liveness guard keeps a datum that would otherwise freeze the store.")
+      .def_property_readonly("forget", [](const SignificanceConfig& c) { return to_string(c.forget); },
+                             "'switch' (forget the old behavior's data on a change) or 'none'.")
+      .def_readonly("capacity", &SignificanceConfig::capacity, "Data held at most, the oldest deleted first (0: no limit).")
+      .def(py::pickle([](const SignificanceConfig& c) {
+                        return py::make_tuple(c.theta, c.u, to_string(c.criterion), c.liveness, to_string(c.forget),
+                                              c.capacity, to_string(c.estimator));
+                      },
+                      [](const py::tuple& t) {
+                        return validated(SignificanceConfig{t[0].cast<double>(), t[1].cast<double>(),
+                                                            parse_criterion(t[2].cast<std::string>()), t[3].cast<bool>(),
+                                                            parse_forget(t[4].cast<std::string>()), t[5].cast<int>(),
+                                                            parse_estimator(t[6].cast<std::string>())});
+                      }));
   rule_members(significance);
 
   py::class_<KeepAll> keep_all(m, "KeepAll", "Baseline: every datum is counted (Eq. 3.4/3.5).");
   keep_all.def(py::init([](const std::string& estimator) { return KeepAll{parse_estimator(estimator)}; }),
                py::kw_only(), py::arg("estimator") = "mean");
+  keep_all.def(py::pickle([](const KeepAll& r) { return py::make_tuple(to_string(r.estimator)); },
+                          [](const py::tuple& t) { return KeepAll{parse_estimator(t[0].cast<std::string>())}; }));
   rule_members(keep_all);
 
   py::class_<Window> window(m, "Window", "Baseline: the last n data are kept.");
   window
       .def(py::init([](int n, const std::string& estimator) { return validated(Window{n, parse_estimator(estimator)}); }),
            py::arg("n"), py::kw_only(), py::arg("estimator") = "mean")
-      .def_readonly("n", &Window::n);
+      .def_readonly("n", &Window::n, "How many of the latest data are kept.")
+      .def(py::pickle([](const Window& r) { return py::make_tuple(r.n, to_string(r.estimator)); },
+                      [](const py::tuple& t) {
+                        return validated(Window{t[0].cast<int>(), parse_estimator(t[1].cast<std::string>())});
+                      }));
   rule_members(window);
 
   py::class_<Forgetting> forgetting(m, "Forgetting", "Baseline: counts decay by `decay` before each datum is added.");
@@ -119,7 +139,11 @@ void bind_rules(py::module_& m) {
              return validated(Forgetting{decay, parse_estimator(estimator)});
            }),
            py::arg("decay"), py::kw_only(), py::arg("estimator") = "mean")
-      .def_readonly("decay", &Forgetting::decay);
+      .def_readonly("decay", &Forgetting::decay, "Factor in (0, 1] the counts are multiplied by before each datum.")
+      .def(py::pickle([](const Forgetting& r) { return py::make_tuple(r.decay, to_string(r.estimator)); },
+                      [](const py::tuple& t) {
+                        return validated(Forgetting{t[0].cast<double>(), parse_estimator(t[1].cast<std::string>())});
+                      }));
   rule_members(forgetting);
 }
 
@@ -331,12 +355,25 @@ void bind_state_learner(py::module_& m) {
            }),
            py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200, py::arg("modes") = 4,
            py::arg("recall_states") = 2, py::arg("merge_states") = 8)
-      .def_readonly("capacity", &StateLearnerConfig::capacity)
-      .def_readonly("change_states", &StateLearnerConfig::change_states)
-      .def_readonly("change_window", &StateLearnerConfig::change_window)
-      .def_readonly("modes", &StateLearnerConfig::modes)
-      .def_readonly("recall_states", &StateLearnerConfig::recall_states)
-      .def_readonly("merge_states", &StateLearnerConfig::merge_states)
+      .def_readonly("capacity", &StateLearnerConfig::capacity, "States held at most.")
+      .def_readonly("change_states", &StateLearnerConfig::change_states,
+                    "Distinct contradicted states that declare a policy change.")
+      .def_readonly("change_window", &StateLearnerConfig::change_window, "Observations change_states must fall within.")
+      .def_readonly("modes", &StateLearnerConfig::modes, "Policies remembered at once.")
+      .def_readonly("recall_states", &StateLearnerConfig::recall_states,
+                    "Distinct states where another mode was right that switch back to it.")
+      .def_readonly("merge_states", &StateLearnerConfig::merge_states,
+                    "States two modes must share, all agreeing, to be taken as one policy.")
+      .def(py::pickle([](const StateLearnerConfig& c) {
+                        return py::make_tuple(c.capacity, c.change_states, c.change_window, c.modes, c.recall_states,
+                                              c.merge_states);
+                      },
+                      [](const py::tuple& t) {
+                        StateLearnerConfig c{t[0].cast<int>(), t[1].cast<int>(), t[2].cast<int>(), t[3].cast<int>(),
+                                             t[4].cast<int>(), t[5].cast<int>()};
+                        c.validate();
+                        return c;
+                      }))
       .def("__repr__", [](const StateLearnerConfig& c) {
         return "StateLearnerConfig(capacity=" + std::to_string(c.capacity) + ", change_states=" + std::to_string(c.change_states) +
                ", change_window=" + std::to_string(c.change_window) + ", modes=" + std::to_string(c.modes) +

@@ -10,6 +10,7 @@
 
 #include "bindings.hpp"
 #include "busy.hpp"
+#include "rapidadapt/common/suggest.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 #include "rapidadapt/loop/run.hpp"
 #include "rapidadapt/loop/teacher.hpp"
@@ -67,15 +68,18 @@ void bind_teachers(py::module_& m) {
   guarded_class<Teacher, PyTeacher>(m, "Teacher", "The simulated user at the joystick; subclass and define decide(t, world).")
       .def(py::init<std::uint64_t>(), "seed"_a = 0)
       .def("command", &Teacher::command, "t"_a, "world"_a, "The demonstrated behavior now, or None when not teaching.")
-      .def("episode_over", &Teacher::episode_over, "t"_a, "world"_a)
-      .def("set_duty", &Teacher::set_duty, "period"_a, "on"_a)
-      .def("set_error_rate", &Teacher::set_error_rate, "p"_a)
-      .def("reseed", &Teacher::reseed, "seed"_a)
-      .def("teaching", &Teacher::teaching, "t"_a)
-      .def_property_readonly("error_rate", &Teacher::error_rate)
-      .def_property_readonly("duty_period", &Teacher::duty_period)
-      .def_property_readonly("duty_on", &Teacher::duty_on)
-      .def_property_readonly("steps", &Teacher::steps)
+      .def("episode_over", &Teacher::episode_over, "t"_a, "world"_a,
+           "True when the episode has ended at time t [s] (the loop then restarts the robot); False by default.")
+      .def("set_duty", &Teacher::set_duty, "period"_a, "on"_a,
+           "Teach only while t mod period < on (seconds); period 0: always (the default).")
+      .def("set_error_rate", &Teacher::set_error_rate, "p"_a,
+           "Probability in [0, 1] that a demonstration is replaced by another behavior (a noisy user).")
+      .def("reseed", &Teacher::reseed, "seed"_a, "Restarts the teacher's random stream (errors, choices) from seed.")
+      .def("teaching", &Teacher::teaching, "t"_a, "True when the duty cycle has the user teaching at time t [s].")
+      .def_property_readonly("error_rate", &Teacher::error_rate, "See set_error_rate().")
+      .def_property_readonly("duty_period", &Teacher::duty_period, "Duty-cycle period [s] (0: always teaching).")
+      .def_property_readonly("duty_on", &Teacher::duty_on, "Teaching seconds at the start of each duty period.")
+      .def_property_readonly("steps", &Teacher::steps, "Calls of command() so far (ticks seen).")
       .def_property_readonly("last_decision", &Teacher::last_decision,
                              "What the policy wanted at the last command(), teaching or not (-1: none).")
       .def_property_readonly("last_alternative", &Teacher::last_alternative,
@@ -95,13 +99,27 @@ void bind_teachers(py::module_& m) {
            }),
            "schedule"_a = py::list(py::make_tuple(py::make_tuple(0.0, "right"))), "episode_timeout"_a = 600.0, "seed"_a = 0,
            "teaches"_a = "route")
-      .def_property_readonly("teaches", [](const PreferenceTeacher& t) { return std::string(to_string(t.teaches())); })
-      .def("preference", &PreferenceTeacher::preference, "t"_a)
-      .def_property_readonly("trials", &PreferenceTeacher::trials)
-      .def_property_readonly("failures", &PreferenceTeacher::failures)
-      .def_property_readonly("last_turn", &PreferenceTeacher::last_turn)
-      .def_property_readonly("schedule", &PreferenceTeacher::schedule)
-      .def_readwrite("heading_tolerance_deg", &PreferenceTeacher::heading_tolerance_deg);
+      .def_property_readonly("teaches", [](const PreferenceTeacher& t) { return std::string(to_string(t.teaches())); },
+                             "What is demonstrated: 'route' (every tick), 'junctions' (only in junctions) or 'stated' "
+                             "(the preference itself).")
+      .def("preference", &PreferenceTeacher::preference, "t"_a, "The behavior the schedule prefers at time t [s].")
+      .def_property_readonly("trials", &PreferenceTeacher::trials, "Goals reached so far.")
+      .def_property_readonly("failures", &PreferenceTeacher::failures, "Trials that timed out (episode_timeout).")
+      .def_property_readonly("last_turn", &PreferenceTeacher::last_turn,
+                             "The behavior taken at the last junction, -1 if none yet.")
+      .def_property_readonly("schedule", &PreferenceTeacher::schedule,
+                             "[(time [s], behavior)]: the preference from each time on.")
+      .def_readwrite("heading_tolerance_deg", &PreferenceTeacher::heading_tolerance_deg,
+                     "Heading error [deg] tolerated before the driver steers back.")
+      .def("__repr__", [](const PreferenceTeacher& t) {
+        std::string s = "PreferenceTeacher(schedule=[";
+        for (std::size_t i = 0; i < t.schedule().size(); ++i) {
+          const auto& [time, b] = t.schedule()[i];
+          s += (i ? ", (" : "(") + py::repr(py::float_(time)).cast<std::string>() + ", " + std::to_string(b) + ")";
+        }
+        return s + "], teaches='" + to_string(t.teaches()) + "', trials=" + std::to_string(t.trials()) +
+               ", steps=" + std::to_string(t.steps()) + ")";
+      });
 
   guarded_class<PolicyTeacher, Teacher>(m, "PolicyTeacher", "avoid / approach over the range sensors, on a schedule of steps.")
       .def(py::init([](const py::list& schedule, double near, double front_cone_deg, std::uint64_t seed) {
@@ -115,11 +133,18 @@ void bind_teachers(py::module_& m) {
            }),
            "schedule"_a = py::list(py::make_tuple(py::make_tuple(0, "avoid"), py::make_tuple(200, "approach"))),
            "near"_a = 1.0, "front_cone_deg"_a = 20.0, "seed"_a = 0)
-      .def("policy", [](const PolicyTeacher& t, std::int64_t step) { return policy_name(t.policy(step)); }, "step"_a)
+      .def("policy", [](const PolicyTeacher& t, std::int64_t step) { return policy_name(t.policy(step)); }, "step"_a,
+           "The scheduled policy ('avoid' | 'approach') at a step (a tick count).")
       .def_static("act", [](const py::object& policy, const World& w, double near, double cone) {
                     return PolicyTeacher::act(policy_of(policy), w, near, cone);
-                  }, "policy"_a, "world"_a, "near"_a = 1.0, "front_cone_deg"_a = 20.0)
-      .def_property_readonly("near", &PolicyTeacher::near)
+                  }, "policy"_a, "world"_a, "near"_a = 1.0, "front_cone_deg"_a = 20.0,
+                  "The 'near' policy's behavior for the world's ranges now (near [m], front cone [deg]).")
+      .def_property_readonly("near", &PolicyTeacher::near, "Range [m] below which an obstacle is near.")
+      .def("__repr__", [](const PolicyTeacher& t) {
+        return "PolicyTeacher(policies='" + std::string(policy_set_name(t.policies())) + "', near=" +
+               py::repr(py::float_(t.near())).cast<std::string>() + ", policy now='" +
+               policy_name(t.policy(t.steps())) + "', steps=" + std::to_string(t.steps()) + ")";
+      })
       .def_property("policies", [](const PolicyTeacher& t) { return std::string(policy_set_name(t.policies())); },
                     [](PolicyTeacher& t, const std::string& name) { t.set_policies(policy_set_from_name(name)); },
                     "'near' (the thesis' pair over ranges below near) or 'levels' (design.md §6.3: over >= 3 levels of the "
@@ -364,15 +389,25 @@ void bind_loop(py::module_& m) {
              loop.log().clear();
              return d;
            }, "The ticks logged since the last drain (oldest first), and clears the log.")
-      .def_property_readonly("ticks", &ControlLoop::ticks)
-      .def_property_readonly("period", &ControlLoop::period)
-      .def_property_readonly("rate_hz", [](const ControlLoop& l) { return l.config().rate_hz; })
-      .def_property_readonly("pacing", [](const ControlLoop& l) { return to_string(l.config().pacing); })
-      .def_property_readonly("dropped", [](const ControlLoop& l) { return l.log().dropped(); })
+      .def_property_readonly("ticks", &ControlLoop::ticks, "Ticks run so far.")
+      .def_property_readonly("period", &ControlLoop::period, "Seconds per tick, 1 / rate_hz.")
+      .def_property_readonly("rate_hz", [](const ControlLoop& l) { return l.config().rate_hz; }, "Control rate [Hz].")
+      .def_property_readonly("pacing", [](const ControlLoop& l) { return to_string(l.config().pacing); },
+                             "'virtual' (ticks back to back) or 'realtime' (steady-clock deadlines).")
+      .def_property_readonly("dropped", [](const ControlLoop& l) { return l.log().dropped(); },
+                             "Log rows lost because the ring buffer filled before a drain.")
+      .def("__repr__", [](const ControlLoop& l) {
+        const World& w = const_cast<ControlLoop&>(l).world();
+        return "ControlLoop(world='" + w.arena().name + "', rate_hz=" + py::repr(py::float_(l.config().rate_hz)).cast<std::string>() +
+               ", pacing='" + std::string(to_string(l.config().pacing)) + "', ticks=" + std::to_string(l.ticks()) + ", time=" +
+               py::repr(py::float_(w.time())).cast<std::string>() + ")";
+      })
       .def_property_readonly("lateness", [](const ControlLoop& l) { return report_dict(l.pacing_report()); },
                              "Realtime pacing: ticks, overruns, skipped, p50_us, p99_us, max_us.")
-      .def_property_readonly("world", &ControlLoop::world, py::return_value_policy::reference_internal)
-      .def_property_readonly("teacher", &ControlLoop::teacher, py::return_value_policy::reference_internal);
+      .def_property_readonly("world", &ControlLoop::world, py::return_value_policy::reference_internal,
+                             "The World the loop steps.")
+      .def_property_readonly("teacher", &ControlLoop::teacher, py::return_value_policy::reference_internal,
+                             "The Teacher asked every tick.");
 
   guarded_class<Scenario>(m, "Scenario", "A built-in or JSON scenario with its world, learner, teacher and loop.")
       .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
@@ -380,13 +415,24 @@ void bind_loop(py::module_& m) {
            }),
            py::arg("name_or_path"), py::kw_only(), py::arg("seed") = py::none(), py::arg("duration_s") = py::none(),
            py::arg("rate_hz") = py::none())
-      .def_property_readonly("loop", py::overload_cast<>(&Scenario::loop), py::return_value_policy::reference_internal)
-      .def_property_readonly("world", py::overload_cast<>(&Scenario::world), py::return_value_policy::reference_internal)
-      .def_property_readonly("teacher", &Scenario::teacher, py::return_value_policy::reference_internal)
-      .def_property_readonly("learner", py::overload_cast<>(&Scenario::learner), py::return_value_policy::reference_internal)
-      .def_property_readonly("name", [](const Scenario& s) { return s.spec().name; })
-      .def_property_readonly("duration_s", [](const Scenario& s) { return s.spec().duration_s; })
-      .def_property_readonly("rate_hz", [](const Scenario& s) { return s.spec().rate_hz; })
+      .def_property_readonly("loop", py::overload_cast<>(&Scenario::loop), py::return_value_policy::reference_internal,
+                             "The ControlLoop built from the scenario.")
+      .def_property_readonly("world", py::overload_cast<>(&Scenario::world), py::return_value_policy::reference_internal,
+                             "The scenario's World.")
+      .def_property_readonly("teacher", &Scenario::teacher, py::return_value_policy::reference_internal,
+                             "The scenario's Teacher (an AskingTeacher when the user answers only when asked).")
+      .def_property_readonly("learner", py::overload_cast<>(&Scenario::learner), py::return_value_policy::reference_internal,
+                             "The learner the loop drives.")
+      .def_property_readonly("name", [](const Scenario& s) { return s.spec().name; },
+                             "The scenario's name (the canonical built-in name, or the file's \"name\").")
+      .def_property_readonly("duration_s", [](const Scenario& s) { return s.spec().duration_s; },
+                             "Simulated seconds a full run takes.")
+      .def_property_readonly("rate_hz", [](const Scenario& s) { return s.spec().rate_hz; }, "Control rate [Hz].")
+      .def("__repr__", [](const Scenario& s) {
+        return "Scenario('" + s.spec().name + "', arena='" + s.spec().arena + "', seed=" + std::to_string(s.spec().seed) +
+               ", duration_s=" + py::repr(py::float_(s.spec().duration_s)).cast<std::string>() + ", rate_hz=" +
+               py::repr(py::float_(s.spec().rate_hz)).cast<std::string>() + ")";
+      })
       .def("to_json", [](const Scenario& s) { return s.spec().to_json(); }, "The resolved scenario as JSON.")
       .def_static("from_json",
                   [](const std::string& text, const std::string& source) {
@@ -394,7 +440,22 @@ void bind_loop(py::module_& m) {
                   },
                   py::arg("text"), py::arg("source") = "<json>",
                   "A scenario from JSON text (the format of the scenario files; see to_json()).");
-  m.def("scenario_names", &builtin_scenario_names, "Names of the built-in scenarios.");
+  m.def("scenario_names", &builtin_scenario_names,
+        "The canonical names of the built-in scenarios (lowercase words joined by '_'), as rapidadapt-run --list "
+        "prints them. Every function taking a scenario name also accepts the '-' spelling and the old names of "
+        "scenario_aliases().");
+  m.def("scenario_aliases", &scenario_aliases,
+        "The old scenario names still accepted, as (alias, canonical name) pairs; they are never listed as primary.");
+  m.def("canonical_scenario_name", &canonical_scenario_name, py::arg("name"),
+        "The built-in scenario `name` stands for: itself, its '-' spelling (policy-static) or an alias "
+        "(preference_junction); '' when it names none.");
+  m.def("closest_scenario_name", &closest_scenario_name, py::arg("name"),
+        "The built-in scenario closest to a misspelt `name` by edit distance (aliases count, the canonical name is "
+        "returned), or '' when none is close.");
+  m.def("closest_name", &closest_name, py::arg("word"), py::arg("candidates"),
+        "The candidate closest to `word` by edit distance (case-insensitive, adjacent transpositions count one), "
+        "within max(2, len(word) // 3) edits; '' when none is that close. Both command lines use it for "
+        "'did you mean ...'.");
 
   guarded_class<Run>(m, "Run", "A scenario run as rapidadapt-run does it: CSV log, run checkpoints, resume, summary.")
       .def(py::init([](const std::string& name_or_path, py::object seed, py::object duration_s, py::object rate_hz) {
@@ -402,7 +463,8 @@ void bind_loop(py::module_& m) {
            }),
            py::arg("name_or_path"), py::kw_only(), py::arg("seed") = py::none(), py::arg("duration_s") = py::none(),
            py::arg("rate_hz") = py::none())
-      .def("resume", &Run::resume, py::arg("checkpoint"))
+      .def("resume", &Run::resume, py::arg("checkpoint"),
+           "Continues the run saved in a run checkpoint: replays its actions, then execute() goes on from there.")
       .def("execute",
            [](Run& r, const std::string& log, const std::string& checkpoint, double every) {
              Scenario& s = r.scenario();
@@ -414,11 +476,15 @@ void bind_loop(py::module_& m) {
              py::gil_scoped_release release;
              r.execute({log, checkpoint, every});
            },
-           py::kw_only(), py::arg("log") = "", py::arg("checkpoint") = "", py::arg("checkpoint_every_s") = 0.0)
-      .def("save_checkpoint", &Run::save_checkpoint, py::arg("path"))
-      .def("summary", [](const Run& r) { return py::module_::import("json").attr("loads")(r.summary().to_json()); })
-      .def_property_readonly("ticks_done", &Run::ticks_done)
-      .def_property_readonly("scenario", &Run::scenario, py::return_value_policy::reference_internal);
+           py::kw_only(), py::arg("log") = "", py::arg("checkpoint") = "", py::arg("checkpoint_every_s") = 0.0,
+           "Runs the rest of the scenario's duration: the tick log as CSV to `log` (appended after resume()), a run "
+           "checkpoint to `checkpoint` at the end and every checkpoint_every_s simulated seconds ('' / 0: none).")
+      .def("save_checkpoint", &Run::save_checkpoint, py::arg("path"), "Writes a run checkpoint (resume() reads it).")
+      .def("summary", [](const Run& r) { return py::module_::import("json").attr("loads")(r.summary().to_json()); },
+           "The run's summary as a dict (what rapidadapt-run --json prints).")
+      .def_property_readonly("ticks_done", &Run::ticks_done, "Ticks run so far, replayed ones included.")
+      .def_property_readonly("scenario", &Run::scenario, py::return_value_policy::reference_internal,
+                             "The Scenario being run.");
 }
 
 }  // namespace rapidadapt::bindings

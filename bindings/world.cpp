@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <variant>
@@ -64,15 +66,18 @@ void bind_arena(py::module_& m) {
   py::register_exception<ArenaFileError>(m, "ArenaFileError", PyExc_OSError);
 
   py::class_<Region>(m, "Region", "A route annotation of an arena: a junction, a forced turn or a goal.")
-      .def_readonly("name", &Region::name)
-      .def_property_readonly("kind", [](const Region& r) { return kind_name(r.kind); })
-      .def_property_readonly("box", [](const Region& r) { return py::make_tuple(r.xmin, r.ymin, r.xmax, r.ymax); })
-      .def_property_readonly("center", [](const Region& r) { return py::make_tuple(r.center.x, r.center.y); })
+      .def_readonly("name", &Region::name, "The region's name in the arena file.")
+      .def_property_readonly("kind", [](const Region& r) { return kind_name(r.kind); }, "'junction', 'turn' or 'goal'.")
+      .def_property_readonly("box", [](const Region& r) { return py::make_tuple(r.xmin, r.ymin, r.xmax, r.ymax); },
+                             "(xmin, ymin, xmax, ymax) in metres.")
+      .def_property_readonly("center", [](const Region& r) { return py::make_tuple(r.center.x, r.center.y); },
+                             "(x, y) of the box's centre in metres.")
       .def_property_readonly("turn", [](const Region& r) -> py::object {
         if (r.turn == 0) return py::none();
         return py::str(r.turn > 0 ? "left" : "right");
-      })
-      .def("contains", [](const Region& r, double x, double y) { return r.contains({x, y}); }, "x"_a, "y"_a)
+      }, "'left' or 'right' for a forced turn, None otherwise.")
+      .def("contains", [](const Region& r, double x, double y) { return r.contains({x, y}); }, "x"_a, "y"_a,
+           "True when the point (x, y) [m] is inside the box.")
       .def("__repr__", [](const Region& r) { return "Region('" + r.name + "', " + kind_name(r.kind) + ")"; });
 
   py::class_<Arena>(m, "Arena", "Walls, obstacles, wanderers, start pose and route regions of one experiment.")
@@ -80,16 +85,19 @@ void bind_arena(py::module_& m) {
       .def_static("parse", &parse_arena, "text"_a, "source"_a = "<string>", "Parses arena JSON text.")
       .def_static("find", [](const std::string& spec) { return find_arena(spec); }, "name_or_path"_a,
                   "A built-in arena by name, or a .json file by path.")
-      .def_readonly("name", &Arena::name)
-      .def_readonly("source", &Arena::source)
-      .def_property_readonly("bounds", [](const Arena& a) { return py::make_tuple(a.xmin, a.ymin, a.xmax, a.ymax); })
-      .def_property_readonly("start", [](const Arena& a) { return pose_tuple(a.start); })
-      .def_property_readonly("walls", [](const Arena& a) { return segments_array(a.walls); })
+      .def_readonly("name", &Arena::name, "The arena's name (a built-in name or the file's \"name\").")
+      .def_readonly("source", &Arena::source, "Where it was read from (a path, or the built-in name).")
+      .def_property_readonly("bounds", [](const Arena& a) { return py::make_tuple(a.xmin, a.ymin, a.xmax, a.ymax); },
+                             "(xmin, ymin, xmax, ymax) in metres.")
+      .def_property_readonly("start", [](const Arena& a) { return pose_tuple(a.start); },
+                             "The robot's start pose (x [m], y [m], theta [rad]).")
+      .def_property_readonly("walls", [](const Arena& a) { return segments_array(a.walls); },
+                             "(n, 4) wall segments x1, y1, x2, y2 in metres.")
       .def_property_readonly("obstacles", [](const Arena& a) {
         py::list out;
         for (const auto& o : a.obstacles) out.append(points_array(o.outline));
         return out;
-      })
+      }, "One (k, 2) outline of x, y [m] per static obstacle.")
       .def_property_readonly("wanderers", [](const Arena& a) {
         py::list out;
         for (const auto& w : a.wanderers)
@@ -97,9 +105,11 @@ void bind_arena(py::module_& m) {
                               "speed"_a = w.speed, "radius"_a = w.radius, "seed"_a = w.seed,
                               "turn_interval"_a = w.turn_interval, "turn_jitter"_a = w.turn_jitter));
         return out;
-      })
-      .def_readonly("regions", &Arena::regions)
-      .def("static_segments", [](const Arena& a) { return segments_array(a.static_segments()); })
+      }, "One dict per wandering robot: position (x, y) [m], heading [rad], speed [m/s], radius [m], seed, "
+         "turn_interval [s], turn_jitter [rad].")
+      .def_readonly("regions", &Arena::regions, "The route regions (list of Region).")
+      .def("static_segments", [](const Arena& a) { return segments_array(a.static_segments()); },
+           "(n, 4) segments x1, y1, x2, y2 [m] of the walls and the obstacles' outlines.")
       .def("__repr__", [](const Arena& a) { return "Arena('" + a.name + "')"; });
 
   m.def("arena_names", &builtin_arena_names, "Names of the built-in arenas.");
@@ -112,15 +122,23 @@ void bind_sensors(py::module_& m) {
   py::class_<Discretizer>(m, "Discretizer", "Ranges to sensor states by thresholds (state 0 = below the first).")
       .def(py::init<std::vector<double>>(), "thresholds"_a = std::vector<double>{1.0})
       .def(py::init<std::vector<std::vector<double>>>(), "per_sensor"_a)
-      .def("state", &Discretizer::state, "sensor"_a, "range"_a)
+      .def("state", &Discretizer::state, "sensor"_a, "range"_a,
+           "The state of one sensor's range [m]: the number of its thresholds at or below it.")
       .def("states", [](const Discretizer& d, const std::vector<double>& r) {
         const auto s = d.states(r);
         return py::array_t<std::int64_t>(py::ssize_t(s.size()), std::vector<std::int64_t>(s.begin(), s.end()).data());
-      }, "ranges"_a)
-      .def("cardinality", &Discretizer::cardinality, "sensor"_a = 0)
-      .def("cardinalities", &Discretizer::cardinalities, "n_sensors"_a = 8)
-      .def("thresholds", &Discretizer::thresholds, "sensor"_a = 0)
-      .def_property_readonly("shared", &Discretizer::shared)
+      }, "ranges"_a, "(n,) int64 states of n ranges [m], one per sensor.")
+      .def("cardinality", &Discretizer::cardinality, "sensor"_a = 0, "How many states one sensor has (thresholds + 1).")
+      .def("cardinalities", &Discretizer::cardinalities, "n_sensors"_a = 8, "The cardinality of each of n sensors.")
+      .def("thresholds", &Discretizer::thresholds, "sensor"_a = 0, "One sensor's thresholds [m], ascending.")
+      .def_property_readonly("shared", &Discretizer::shared, "True when every sensor has the same thresholds.")
+      .def(py::pickle([](const Discretizer& d) {
+                        std::vector<std::vector<double>> per_sensor;
+                        for (std::size_t i = 0; i < std::max<std::size_t>(1, d.sensor_count()); ++i)
+                          per_sensor.push_back(d.thresholds(i));
+                        return py::make_tuple(per_sensor);
+                      },
+                      [](const py::tuple& t) { return Discretizer(t[0].cast<std::vector<std::vector<double>>>()); }))
       .def("__repr__", [](const Discretizer& d) { return "Discretizer(" + py::repr(py::cast(d.thresholds(0))).cast<std::string>() + (d.shared() ? ")" : ", ...)"); });
 
   py::class_<SensorLayout>(m, "SensorLayout", "Range sensor mounts (robot frame: x forward, y left), range, noise.")
@@ -149,15 +167,36 @@ void bind_sensors(py::module_& m) {
         std::vector<double> a;
         for (const auto& s : l.mounts) a.push_back(s.angle_deg);
         return a;
-      })
+      }, "Each sensor's heading in the robot frame [deg], counter-clockwise from forward.")
       .def_property_readonly("positions", [](const SensorLayout& l) {
         std::vector<std::pair<double, double>> p;
         for (const auto& s : l.mounts) p.push_back({s.x, s.y});
         return p;
+      }, "Each sensor's mount (x, y) in the robot frame [m].")
+      .def_readwrite("max_range", &SensorLayout::max_range, "Longest range a sensor reports [m]; no hit reads this.")
+      .def_readwrite("noise_std", &SensorLayout::noise_std, "Standard deviation of Gaussian range noise [m].")
+      .def_readwrite("dropout", &SensorLayout::dropout, "Probability a reading drops out (reads max_range), per ray and tick.")
+      .def("__repr__", [](const SensorLayout& l) {
+        return "SensorLayout(" + std::to_string(l.mounts.size()) + " sensors, max_range=" + py::repr(py::float_(l.max_range)).cast<std::string>() +
+               ", noise_std=" + py::repr(py::float_(l.noise_std)).cast<std::string>() +
+               ", dropout=" + py::repr(py::float_(l.dropout)).cast<std::string>() + ")";
       })
-      .def_readwrite("max_range", &SensorLayout::max_range)
-      .def_readwrite("noise_std", &SensorLayout::noise_std)
-      .def_readwrite("dropout", &SensorLayout::dropout);
+      .def(py::pickle([](const SensorLayout& l) {
+                        py::list mounts;
+                        for (const auto& s : l.mounts) mounts.append(py::make_tuple(s.x, s.y, s.angle_deg));
+                        return py::make_tuple(mounts, l.max_range, l.noise_std, l.dropout);
+                      },
+                      [](const py::tuple& t) {
+                        SensorLayout l;
+                        l.mounts.clear();
+                        for (const auto& m : t[0].cast<py::list>()) {
+                          const auto v = m.cast<std::tuple<double, double, double>>();
+                          l.mounts.push_back({std::get<0>(v), std::get<1>(v), std::get<2>(v)});
+                        }
+                        l.max_range = t[1].cast<double>(), l.noise_std = t[2].cast<double>(), l.dropout = t[3].cast<double>();
+                        l.validate();
+                        return l;
+                      }));
 }
 
 void bind_config(py::module_& m) {
@@ -177,17 +216,38 @@ void bind_config(py::module_& m) {
            "speed"_a = 0.09, "turn_rate_deg"_a = 15.0, "turn_speed"_a = 0.0, "length"_a = 0.47, "width"_a = 0.38,
            "substep"_a = 1.0 / 60.0, "velocity_iterations"_a = 8, "position_iterations"_a = 3, "trail_capacity"_a = 4096,
            "sensors"_a = py::none(), "discretizer"_a = py::none())
-      .def_readwrite("speed", &WorldConfig::speed)
-      .def_readwrite("turn_rate_deg", &WorldConfig::turn_rate_deg)
-      .def_readwrite("turn_speed", &WorldConfig::turn_speed)
-      .def_readwrite("length", &WorldConfig::length)
-      .def_readwrite("width", &WorldConfig::width)
-      .def_readwrite("substep", &WorldConfig::substep)
-      .def_readwrite("velocity_iterations", &WorldConfig::velocity_iterations)
-      .def_readwrite("position_iterations", &WorldConfig::position_iterations)
-      .def_readwrite("trail_capacity", &WorldConfig::trail_capacity)
-      .def_readwrite("sensors", &WorldConfig::sensors)
-      .def_readwrite("discretizer", &WorldConfig::discretizer);
+      .def_readwrite("speed", &WorldConfig::speed, "Forward speed of the three default behaviors [m/s].")
+      .def_readwrite("turn_rate_deg", &WorldConfig::turn_rate_deg, "Turn rate of the left/right behaviors [deg/s].")
+      .def_readwrite("turn_speed", &WorldConfig::turn_speed, "Forward speed while turning [m/s] (0: turn on the spot).")
+      .def_readwrite("length", &WorldConfig::length, "Robot body length [m].")
+      .def_readwrite("width", &WorldConfig::width, "Robot body width [m].")
+      .def_readwrite("substep", &WorldConfig::substep, "Longest physics sub-step [s] of advance(dt).")
+      .def_readwrite("velocity_iterations", &WorldConfig::velocity_iterations, "Box2D velocity iterations per sub-step.")
+      .def_readwrite("position_iterations", &WorldConfig::position_iterations, "Box2D position iterations per sub-step.")
+      .def_readwrite("trail_capacity", &WorldConfig::trail_capacity, "Poses the trail keeps (a ring buffer).")
+      .def_readwrite("sensors", &WorldConfig::sensors, "The range sensors (a SensorLayout).")
+      .def_readwrite("discretizer", &WorldConfig::discretizer, "Ranges to sensor states (a Discretizer).")
+      .def("__repr__", [](const WorldConfig& c) {
+        auto f = [](double v) { return py::repr(py::float_(v)).cast<std::string>(); };
+        return "WorldConfig(speed=" + f(c.speed) + ", turn_rate_deg=" + f(c.turn_rate_deg) + ", turn_speed=" + f(c.turn_speed) +
+               ", length=" + f(c.length) + ", width=" + f(c.width) + ", sensors=" + py::repr(py::cast(c.sensors)).cast<std::string>() +
+               ", discretizer=" + py::repr(py::cast(c.discretizer)).cast<std::string>() + ")";
+      })
+      .def(py::pickle([](const WorldConfig& c) {
+                        return py::make_tuple(c.speed, c.turn_rate_deg, c.turn_speed, c.length, c.width, c.substep,
+                                              c.velocity_iterations, c.position_iterations, c.trail_capacity,
+                                              py::cast(c.sensors), py::cast(c.discretizer));
+                      },
+                      [](const py::tuple& t) {
+                        WorldConfig c;
+                        c.speed = t[0].cast<double>(), c.turn_rate_deg = t[1].cast<double>(), c.turn_speed = t[2].cast<double>();
+                        c.length = t[3].cast<double>(), c.width = t[4].cast<double>(), c.substep = t[5].cast<double>();
+                        c.velocity_iterations = t[6].cast<int>(), c.position_iterations = t[7].cast<int>();
+                        c.trail_capacity = t[8].cast<std::size_t>();
+                        c.sensors = t[9].cast<SensorLayout>(), c.discretizer = t[10].cast<Discretizer>();
+                        c.validate();
+                        return c;
+                      }));
 }
 
 void bind_world_class(py::module_& m) {
@@ -206,7 +266,7 @@ void bind_world_class(py::module_& m) {
            "theta"_a, "Puts the robot at (x, y, theta [rad]), at rest.")
       .def("add_behavior", [](World& self, double v, double turn_rate_deg) { return self.add_behavior(v, deg_to_rad(turn_rate_deg)); },
            "v"_a, "turn_rate_deg"_a, "Adds a behavior (v m/s, turn rate deg/s); returns its index.")
-      .def_property_readonly("behavior_count", &World::behavior_count)
+      .def_property_readonly("behavior_count", &World::behavior_count, "How many behaviors apply() takes (3 + added ones).")
       .def("behaviors", [](const World& self) {
         Array out({py::ssize_t(self.behavior_count()), py::ssize_t(2)});
         auto a = out.mutable_unchecked<2>();
@@ -220,20 +280,22 @@ void bind_world_class(py::module_& m) {
            }, "behavior"_a)
       .def("drive", [](World& self, double v, double turn_rate_deg) { self.drive(v, deg_to_rad(turn_rate_deg)); }, "v"_a,
            "turn_rate_deg"_a, "Commands a raw velocity (v m/s, turn rate deg/s).")
-      .def_property_readonly("current_behavior", &World::current_behavior)
+      .def_property_readonly("current_behavior", &World::current_behavior,
+                             "The behavior last applied (-1 after drive() or before any command).")
       .def("advance", &World::advance, "dt"_a, "Runs dt seconds of physics in equal sub-steps, then senses.")
-      .def("sense", &World::sense)
-      .def("ranges", [](const World& self) { return Array(py::ssize_t(self.ranges().size()), self.ranges().data()); })
+      .def("sense", &World::sense, "Casts the rays now (advance() does it after stepping); updates ranges() and states().")
+      .def("ranges", [](const World& self) { return Array(py::ssize_t(self.ranges().size()), self.ranges().data()); },
+           "(n,) float64: each sensor's range [m] at the last sense, at most the layout's max_range.")
       .def("states", [](const World& self) {
         const auto& s = self.states();
         return py::array_t<std::int64_t>(py::ssize_t(s.size()), std::vector<std::int64_t>(s.begin(), s.end()).data());
-      })
+      }, "(n,) int64: each sensor's discretized state at the last sense (the learner's evidence).")
       .def("pose", [](const World& self) { return pose_tuple(self.pose()); }, "(x, y, theta [rad]).")
-      .def_property_readonly("time", &World::time)
-      .def_property_readonly("collisions", &World::collisions)
-      .def_property_readonly("in_contact", &World::in_contact)
-      .def_property_readonly("seed", &World::seed)
-      .def_property_readonly("sensor_count", &World::sensor_count)
+      .def_property_readonly("time", &World::time, "Simulated time since the last reset [s].")
+      .def_property_readonly("collisions", &World::collisions, "Contacts begun since the last reset (a count).")
+      .def_property_readonly("in_contact", &World::in_contact, "True while the robot touches something.")
+      .def_property_readonly("seed", &World::seed, "The seed of the sensor noise and the wanderers.")
+      .def_property_readonly("sensor_count", &World::sensor_count, "Number of range sensors n.")
       .def("geometry", [](const World& self) { return segments_array(self.geometry()); },
            "(n, 4) segments x1, y1, x2, y2: walls, obstacles, then wanderers where they are now.")
       .def("rays", [](const World& self) {
@@ -245,11 +307,21 @@ void bind_world_class(py::module_& m) {
         return out;
       }, "(n, 4): each ray's origin x, y and unit direction dx, dy in world coordinates.")
       .def("wanderers", [](const World& self) { return poses_array(self.wanderers()); }, "(k, 3) x, y, heading.")
-      .def("footprint", [](const World& self) { return points_array(self.footprint()); })
-      .def("trail", [](const World& self) { return points_array(self.trail()); })
-      .def_property_readonly("arena", &World::arena)
+      .def("footprint", [](const World& self) { return points_array(self.footprint()); },
+           "(4, 2) corners x, y [m] of the robot's body now.")
+      .def("trail", [](const World& self) { return points_array(self.trail()); },
+           "(k, 2) x, y [m] of the robot's recent positions, oldest first (at most config.trail_capacity).")
+      .def_property_readonly("arena", &World::arena, "The Arena the world was built from.")
       .def_property_readonly("config", [](const World& self) { return self.config(); }, "A copy of the configuration.")
-      .def_property_readonly("discretizer", &World::discretizer)
+      .def_property_readonly("discretizer", &World::discretizer, "The Discretizer of ranges() into states().")
+      .def("__repr__", [](const World& self) {
+        const Pose p = self.pose();
+        char pose[96];
+        std::snprintf(pose, sizeof pose, "(%.3g, %.3g, %.3g)", p.x, p.y, p.theta);
+        return "World('" + self.arena().name + "', seed=" + std::to_string(self.seed()) + ", time=" +
+               py::repr(py::float_(self.time())).cast<std::string>() + ", pose=" + pose + ", " +
+               std::to_string(self.sensor_count()) + " sensors, " + std::to_string(self.behavior_count()) + " behaviors)";
+      })
       .def("render", [](const World& self, double scale, int margin, bool rays, bool trail, bool regions) {
              const Image img = render(self, RenderOptions{scale, margin, rays, trail, regions});
              py::array_t<std::uint8_t> out({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(3)});

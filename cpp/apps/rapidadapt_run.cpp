@@ -69,7 +69,8 @@ std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
       "checkpoint and exit 0. Bad options or files: a message on stderr and exit status 2.",
       "rapidadapt-run");
   app->set_version_flag("--version", std::string("rapidadapt-run ") + rapidadapt::version());
-  app->add_option("scenario", o.scenario, "a built-in scenario (see --list) or a JSON scenario file");
+  app->add_option("scenario", o.scenario, "a built-in scenario (see --list; '-' for '_' and old names such as preference_junction are accepted too) "
+                  "or a JSON scenario file");
   app->add_option("--scenario", o.scenario, "the scenario (also the first positional argument)");
   constexpr double kLongest = 1e9;  // simulated seconds (about 32 years)
   app->add_option_function<std::string>(

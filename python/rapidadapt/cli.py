@@ -55,11 +55,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command_names(parser: argparse.ArgumentParser) -> list[str]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return list(action.choices)
+    return []
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         argv = ["reproduce", "all", *argv]  # the main job
     parser = build_parser()
+    commands = _command_names(parser)
+    if argv[0] not in commands and not argv[0].startswith("-"):
+        # `rapidadapt reprodce`: argparse lists the choices; say which one was meant
+        from .vocabulary import suggestion
+
+        print(f"rapidadapt: error: unknown command '{argv[0]}'{suggestion(argv[0], commands)}: allowed are "
+              f"{', '.join(commands)} (see rapidadapt --help)", file=sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     if not getattr(args, "handler", None):
         parser.print_help()

@@ -13,7 +13,8 @@ _CHUNKS = 50  # progress bar resolution
 def run(self: _core.ControlLoop, seconds: float, progress: bool | None = None) -> dict[str, np.ndarray]:
     """Runs `seconds` of simulated time; returns the log of those ticks (one numpy array per field).
 
-    A progress bar goes to stderr for long runs on a terminal (or when progress=True)."""
+    A progress bar (rapidadapt.progress) goes to stderr for long runs on a terminal (or when
+    progress=True)."""
     if not (seconds >= 0):
         raise ValueError(f"seconds = {seconds} is not allowed: it must be >= 0")
     ticks = int(round(seconds * self.rate_hz))
@@ -21,15 +22,16 @@ def run(self: _core.ControlLoop, seconds: float, progress: bool | None = None) -
         progress = sys.stderr.isatty() and (ticks > 1_000_000 or self.pacing == "realtime" and seconds > 5)
     if not progress or ticks < _CHUNKS:
         return self.run_ticks(ticks)
+    from .progress import Bar
+
     parts = []
     done = 0
-    for k in range(1, _CHUNKS + 1):
-        step = ticks * k // _CHUNKS - done
-        parts.append(self.run_ticks(step))
-        done += step
-        bar = "#" * k + "." * (_CHUNKS - k)
-        print(f"\r[{bar}] {done}/{ticks} ticks", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    with Bar(ticks, "ticks", enabled=True, unit="tick") as bar:
+        for k in range(1, _CHUNKS + 1):
+            step = ticks * k // _CHUNKS - done
+            parts.append(self.run_ticks(step))
+            done += step
+            bar.set(done)
     return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
 
 

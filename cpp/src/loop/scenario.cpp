@@ -289,9 +289,45 @@ const std::vector<std::string>& builtin_scenario_names() {
   return names;
 }
 
+const std::vector<std::pair<std::string, std::string>>& scenario_aliases() {
+  // Old names that stay accepted: the reproduce target preference-junction ran preference_tjunction.
+  static const std::vector<std::pair<std::string, std::string>> aliases = {
+      {"preference_junction", "preference_tjunction"},
+  };
+  return aliases;
+}
+
+namespace {
+std::string suggestion(const std::string& name) { return name.empty() ? "" : " (did you mean '" + name + "'?)"; }
+std::string underscored(std::string name) {
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+}  // namespace
+
+std::string canonical_scenario_name(const std::string& name) {
+  const std::string n = underscored(name);
+  if (builtin_texts().count(n) != 0) return n;
+  for (const auto& [alias, canonical] : scenario_aliases()) {
+    if (alias == n) return canonical;
+  }
+  return "";
+}
+
+std::string closest_scenario_name(const std::string& name) {
+  std::vector<std::string> candidates = builtin_scenario_names();
+  for (const auto& item : scenario_aliases()) candidates.push_back(item.first);
+  const std::string best = closest_name(underscored(name), candidates);
+  return best.empty() ? best : canonical_scenario_name(best);
+}
+
 ScenarioSpec find_scenario(const std::string& name_or_path) {
   const auto it = builtin_texts().find(name_or_path);
   if (it != builtin_texts().end()) return parse_scenario(it->second, "'" + name_or_path + "'");
+  // Another spelling or an old name (never a path: those have '/' or an extension).
+  if (const std::string canonical = canonical_scenario_name(name_or_path); !canonical.empty()) {
+    return parse_scenario(builtin_texts().at(canonical), "'" + canonical + "'");
+  }
   if (const std::string p = path_text_problem(name_or_path); !p.empty()) throw std::invalid_argument("scenario: " + p);
   const InputFile file = read_input_file(name_or_path, kMaxScenarioFileBytes);
   if (!file.error.empty() && !file.missing)
@@ -301,7 +337,7 @@ ScenarioSpec find_scenario(const std::string& name_or_path) {
     std::string names;
     for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
     throw std::invalid_argument("scenario '" + name_or_path + "' is neither a built-in scenario (" + names +
-                                ") nor a readable file" + did_you_mean(name_or_path, builtin_scenario_names()));
+                                ") nor a readable file" + suggestion(closest_scenario_name(name_or_path)));
   }
   return parse_scenario(file.text, "file '" + name_or_path + "'");
 }

@@ -6,6 +6,7 @@ import os
 import time
 
 from ..experiments import reproduce
+from .. import vocabulary
 from .common import add_common, output_folder
 
 
@@ -38,14 +39,17 @@ def _job_count(text: str) -> int:
 
 
 def _handler(args: argparse.Namespace) -> int:
-    names = list(reproduce.TARGETS) if args.name == "all" else [args.name]
-    if args.name != "all" and args.name not in reproduce.TARGETS and args.name not in reproduce.EXTRA_TARGETS:
-        raise ValueError(f"unknown experiment '{args.name}': allowed are "
-                         f"{', '.join([*reproduce.TARGETS, *reproduce.EXTRA_TARGETS])}, all")
+    # names: the experiments' results folders (OUT/policy-static/); any accepted spelling picks one
+    names = list(reproduce.TARGETS) if args.name == "all" else [vocabulary.reproduce_folder(args.name)]
     out = output_folder(args.out)
     sections = []
     jobs = min(args.jobs, len(names))
     work = [(name, out, args.seed, args.short, args.seeds) for name in names]
+    from ..progress import Bar
+
+    bar = Bar(len(names) if len(names) > 1 else 0, "reproduce", enabled=True if args.progress else None, unit="target")
+    if not bar.total:
+        bar.close()
     if jobs > 1:
         # targets are independent: run them on `jobs` processes, print in the usual order
         import concurrent.futures
@@ -56,12 +60,15 @@ def _handler(args: argparse.Namespace) -> int:
             results = pool.map(_one, work)
             for section, seconds in results:
                 sections.append(section)
-                print(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]", flush=True)
+                bar.write(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]")
+                bar.advance()
     else:
         for item in work:
             section, seconds = _one(item)
             sections.append(section)
-            print(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]", flush=True)
+            bar.write(section.headline if args.quiet else f"{section.headline}  [{seconds:.1f} s]")
+            bar.advance()
+    bar.close()
     report = reproduce.write_index(sections, out, args.seed, args.short, args.seeds) if len(sections) > 1 else out / names[0] / "report.md"
     if not args.quiet:
         print(f"report: {report} (data, plots and report of each experiment in {out}/<experiment>/)")
@@ -69,12 +76,17 @@ def _handler(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    main = vocabulary.reproduce_targets(include_extra=False)
+    extra = [n for n in vocabulary.reproduce_targets() if n not in main]
     p = sub.add_parser("reproduce", help="the thesis' experiments: data, plots and a report beside the thesis' figures",
                        description="Runs one of the thesis' experiments (or all) in the Box2D world and writes, into "
-                                   "OUT/NAME/, its data (CSV, JSON), plots (PNG) and report.md. Experiments: " +
-                                   ", ".join(reproduce.TARGETS) + "; by name only (not in 'all'): " +
-                                   ", ".join(reproduce.EXTRA_TARGETS) + ".")
-    p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(reproduce.TARGETS))
+                                   "OUT/FOLDER/, its data (CSV, JSON), plots (PNG) and report.md. Experiments: " +
+                                   ", ".join(main) + "; by name only (not in 'all'): " + ", ".join(extra) + ". An "
+                                   "experiment running a built-in scenario has its name; '-' is accepted for '_' "
+                                   "(policy-static), and so are the old names (preference-junction). FOLDER is the "
+                                   "name with '-' for '_' (policy_static: OUT/policy-static/; preference_tjunction: "
+                                   "OUT/preference-junction/).")
+    p.add_argument("name", metavar="NAME", help="an experiment, or 'all': " + ", ".join(main))
     add_common(p, out="results")
     p.add_argument("--seeds", type=_seed_count, default=5, metavar="N",
                    help="seed-dependent figures are median [min, max] over N seeds from --seed on (default 5)")
@@ -83,4 +95,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "same whatever N")
     p.add_argument("--short", action="store_true", help="shrink every run (seconds instead of minutes; for tests)")
     p.add_argument("--quiet", action="store_true", help="print only the results (no timings, no report path)")
+    p.add_argument("--progress", action="store_true",
+                   help="draw the progress bar on stderr even when it is not a terminal (default: on a terminal only)")
     p.set_defaults(handler=_handler)

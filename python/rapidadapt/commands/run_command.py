@@ -127,37 +127,32 @@ def finite_or_none(value: Any, key: str = "") -> Any:
 
 
 class Progress:
-    """A one-line progress bar on stderr, drawn only when stderr is a terminal."""
+    """The commands' progress bar (rapidadapt.progress: tqdm on stderr, only on a terminal unless
+    enabled=True); update(done) takes the steps done so far."""
 
-    def __init__(self, total: int, label: str = "", width: int = 40, stream: Any = None) -> None:
-        self.total, self.label, self.width = max(0, int(total)), label, width
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.start = time.perf_counter()
-        self.done = 0
-        self._drawn = False
+    def __init__(self, total: int, label: str = "", enabled: bool | None = None) -> None:
+        from ..progress import Bar
+
+        self._bar = Bar(total, label, enabled=enabled)
+        self.total, self.enabled = self._bar.total, self._bar.enabled
+
+    @property
+    def done(self) -> int:
+        return self._bar.done
 
     def update(self, done: int) -> None:
-        self.done = done
-        if not self.enabled:
-            return
-        frac = done / self.total if self.total else 1.0
-        n = int(round(frac * self.width))
-        elapsed = time.perf_counter() - self.start
-        print(f"\r{self.label}[{'#' * n}{'.' * (self.width - n)}] {done}/{self.total} {elapsed:.1f} s",
-              end="", file=self.stream, flush=True)
-        self._drawn = True
+        self._bar.set(done)
 
     def close(self) -> None:
-        if self.enabled and self._drawn:
-            print(file=self.stream, flush=True)
+        self._bar.close()
 
 
 def add_scenario_argument(parser: argparse.ArgumentParser) -> None:
     from .. import _core as core
 
     parser.add_argument("scenario", metavar="SCENARIO|FILE",
-                        help=f"a built-in scenario ({', '.join(core.scenario_names())}) or a scenario JSON file")
+                        help=f"a built-in scenario ({', '.join(core.scenario_names())}; '-' for '_' and the old "
+                             "names are accepted too) or a scenario JSON file")
 
 
 def scenario_seed_help(parser: argparse.ArgumentParser) -> None:

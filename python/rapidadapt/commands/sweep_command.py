@@ -146,10 +146,11 @@ def build_specs(scenario: str, points: list[dict[str, Any]], seeds: list[int],
 
 
 def run_all(specs: list[dict[str, Any]], jobs: int, backend: str = "processes",
-            scheduler: str | None = None) -> list[list[dict[str, Any]]]:
-    """The switch measures of every run, in the order of `specs` whatever the backend and number of jobs."""
+            scheduler: str | None = None, progress_bar: bool | None = None) -> list[list[dict[str, Any]]]:
+    """The switch measures of every run, in the order of `specs` whatever the backend and number of jobs.
+    progress_bar: None draws the bar on a terminal only, True always, False never."""
     results: list[list[dict[str, Any]]] = [[] for _ in specs]
-    progress = Progress(len(specs), label="sweep ")
+    progress = Progress(len(specs), label="sweep", enabled=progress_bar)
     progress.update(0)
     finished = 0
 
@@ -275,7 +276,8 @@ def _sweep(args: argparse.Namespace) -> int:
     order, points, seeds = grid(args)
     planned = build_specs(args.scenario, points, seeds, args.duration)  # every value checked: nothing run yet
     out = output_folder(args.out)
-    results = run_all([spec for _, _, spec in planned], jobs, args.backend, args.scheduler)
+    results = run_all([spec for _, _, spec in planned], jobs, args.backend, args.scheduler,
+                      progress_bar=True if args.progress else None)
     rows, summary = tables(args.scenario, points, planned, results)
     written = [write_csv(rows, ROW_COLUMNS, out / "sweep.csv"),
                write_csv(summary, SUMMARY_COLUMNS, out / "sweep_summary.csv")]
@@ -334,4 +336,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="--backend dask: the address of a running dask scheduler (default: a LocalCluster of "
                         "--jobs workers on this machine)")
     p.add_argument("--no-plots", action="store_true", help="skip sweep.png")
+    p.add_argument("--progress", action="store_true",
+                   help="draw the progress bar on stderr even when it is not a terminal (default: on a terminal only)")
     p.set_defaults(handler=_sweep, sweep_order=None)

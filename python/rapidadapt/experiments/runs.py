@@ -38,6 +38,7 @@ def rule_spec(rule: str | Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(rule, Mapping):
         return dict(rule)
     kind, _, arg = str(rule).partition(":")
+    kind = kind.replace("-", "_")  # keep-all: '-' for '_' is accepted everywhere (design.md §7)
     try:
         if kind == "significance" and not arg:
             return {"kind": "significance"}
@@ -49,7 +50,10 @@ def rule_spec(rule: str | Mapping[str, Any]) -> dict[str, Any]:
             return {"kind": "forgetting", "decay": float(arg)}
     except ValueError:
         pass
-    raise ValueError(f"rule '{rule}' is unknown: allowed are significance, keep_all, window:N, forgetting:DECAY")
+    from ..vocabulary import suggestion
+
+    hint = suggestion(kind, ["significance", "keep_all", "window", "forgetting"])
+    raise ValueError(f"rule '{rule}' is unknown{hint}: allowed are significance, keep_all, window:N, forgetting:DECAY")
 
 
 def rule_label(rule: Mapping[str, Any]) -> str:
@@ -277,18 +281,20 @@ def run_spec(spec: Mapping[str, Any], progress: bool = False, samples_per_s: flo
     parts, times, cpts, counts, kept = [], [], [], [], np.empty(ticks)
     states = learner.sensor_states
     done = 0
-    show = progress and sys.stderr.isatty()
+    from ..progress import Bar
+
+    bar = Bar(ticks, "ticks", enabled=None if progress else False, unit="tick")  # a terminal only
     while done < ticks:
         step = min(chunk, ticks - done)
         parts.append(loop.run_ticks(step))
-        if show:
-            print(f"\r{done + step}/{ticks} ticks", end="" if done + step < ticks else "\n", file=sys.stderr, flush=True)
+        bar.advance(step)
         kept[done:done + step] = learner.stored  # known at chunk ends: the learner reports the present only
         done += step
         times.append(done / rate)
         if per_proposition:
             cpts.append([learner.cpt(i) for i in range(learner.sensors)])
             counts.append([[learner.store(i, d).counts() for d in range(states[i])] for i in range(learner.sensors)])
+    bar.close()
     log = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]} if parts else loop.run_ticks(0)
     return RunResult(dict(spec), log, kept, None, measure(spec, log, kept), learner,
                      np.asarray(times), np.asarray(cpts) if cpts else None, np.asarray(counts) if counts else None)

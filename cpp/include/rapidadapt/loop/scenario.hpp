@@ -29,6 +29,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rapidadapt/learning/state_learner.hpp"
@@ -78,10 +79,21 @@ inline constexpr std::size_t kMaxScenarioFileBytes = std::size_t(16) << 20;
 // Throws std::invalid_argument naming the source, the field and what was expected (also for JSON
 // nested deeper than kMaxJsonDepth, common/input_files.hpp).
 ScenarioSpec parse_scenario(const std::string& json_text, const std::string& source);
-// A built-in name (see builtin_scenario_names) or a path to a regular JSON file (a FIFO, a
-// device or a folder is refused without blocking).
+// A built-in name (see builtin_scenario_names; also its '-' spelling or an alias, see
+// canonical_scenario_name) or a path to a regular JSON file (a FIFO, a device or a folder is
+// refused without blocking). A file named like a built-in scenario needs a path: ./policy_static.
 ScenarioSpec find_scenario(const std::string& name_or_path);
 const std::vector<std::string>& builtin_scenario_names();
+// The vocabulary (design.md §7): one name per built-in scenario, lowercase words joined by '_'.
+// Every name is also accepted with '-' for '_' (policy-static), and the old names in
+// scenario_aliases() (preference_junction, the reproduce target's former name) stand for theirs.
+// Aliases are accepted, never listed as primary (--list, --help show builtin_scenario_names()).
+const std::vector<std::pair<std::string, std::string>>& scenario_aliases();  // {alias, canonical}
+// The built-in name `name` stands for (itself, its '-' spelling or an alias), or "" when none.
+std::string canonical_scenario_name(const std::string& name);
+// The built-in name closest to a misspelt `name` (aliases count, the canonical name is returned),
+// or "" when none is close (common/suggest.hpp).
+std::string closest_scenario_name(const std::string& name);
 
 // What a caller may change on a scenario without editing it (command-line options, Python
 // keywords). Unset fields keep the scenario's values.
