@@ -10,17 +10,18 @@ import pytest
 import rapidadapt as ra
 from rapidadapt import _core
 
-# Members still documented by their signature only (issue 16: 191 of 309 when this was written).
+# Members still documented by their signature only (45 of 304 when this was written: BeliefNetwork,
+# the learners' observe/prior/posterior methods, a few measures).
 # Lower it as members get docstrings; never raise it.
-ALLOWED_UNDOCUMENTED = 140
+ALLOWED_UNDOCUMENTED = 45
 
 _SIGNATURE = re.compile(r"^(\w+\.)*\w+\(.*\)( -> .*)?$|^Overloaded function\.$|^\d+\. ")
 
 
 def _text(obj):
     """The docstring without pybind11's signature lines."""
-    if isinstance(obj, property):
-        obj = obj.fget
+    if isinstance(obj, property):  # pybind11 puts a property's doc on the property, else its getter shows a signature
+        obj = obj if (obj.__doc__ or "").strip() else obj.fget
     if isinstance(obj, (staticmethod, classmethod)):
         obj = obj.__func__
     doc = getattr(obj, "__doc__", None) or ""
