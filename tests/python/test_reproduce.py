@@ -132,7 +132,7 @@ def test_same_seed_same_files(tmp_path):
 def test_bad_input_gives_clear_errors(tmp_path, capsys):
     assert cli.main(["reproduce", "fig-9.9", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "unknown experiment 'fig-9.9'" in err and "preference-corridor" in err and "all" in err
+    assert "unknown experiment 'fig-9.9'" in err and "preference_corridor" in err and "all" in err
     with pytest.raises(SystemExit) as e:
         cli.main(["reproduce", "table-3.1", "--seed", "-1"])
     assert e.value.code == 2
