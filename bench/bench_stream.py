@@ -12,6 +12,7 @@ Protocol (design.md §4.13): prequential (each instance is first predicted, then
 - SEA: river.datasets.synth.SEA, variants 0, 1, 2, 3 in turn, 12,500 instances each, noise 0.1,
   seeded 4·seed + k. The three features (uniform on [0, 10]) are binned into 10 equal-width bins,
   bin = min(floor(x), 9), for every discrete learner; the Hoeffding tree gets the raw values.
+- The Hoeffding adaptive tree gets the raw features with its default parameters.
 - Naive Bayes baselines: river's MultinomialNB (alpha = 1) on the one-hot encoding {"f=v": 1} of
   the same discrete features (a categorical naive Bayes), encoded before the timed loop. "reset by
   D": D (a river detector) is fed the prequential error (1 when the prediction was wrong) and the
@@ -137,13 +138,13 @@ class Retraining:
 
 
 class HAT:
-    """river.tree.HoeffdingAdaptiveTreeClassifier on the raw features (STAGGER's declared
-    nominal); it has no change event."""
+    """river.tree.HoeffdingAdaptiveTreeClassifier, default parameters, on the raw features
+    (STAGGER's integer codes as numbers: declaring them nominal made it worse on concept 1 in a
+    trial); it has no change event."""
     input = "raw"
-    events = False
 
     def __init__(self, seed: int, nominal):
-        self.model = _tree.HoeffdingAdaptiveTreeClassifier(seed=seed, nominal_attributes=nominal)
+        self.model = _tree.HoeffdingAdaptiveTreeClassifier(seed=seed)
 
     def step(self, x, y):
         p = self.model.predict_one(x)
@@ -288,17 +289,68 @@ def render(results: list[dict], command: str) -> str:
     return "\n".join(out)
 
 
+OURS = "SignificanceNB (ours)"
+
+
+def protocol_rows(results: list[dict]) -> list[dict]:
+    """The rows of bench/README.md's protocol (for bench/run and results.md), with the issue's
+    targets on our rows."""
+    if str(HERE) not in sys.path:
+        sys.path.insert(0, str(HERE))
+    from protocol import row  # bench/protocol.py
+
+    rows = []
+    measures_ = [("accuracy", "", "prequential accuracy, per seed"),
+                 ("errors_100", "errors", "errors in the first 100 instances after a change, pooled over changes and seeds"),
+                 ("recovery", "instances", "recovery after a change (see bench_stream.py), pooled"),
+                 ("delay", "instances", "detection delay, pooled over detected changes"),
+                 ("false_alarms", "events", "false change events per seed"),
+                 ("us", "us", "predict_one + learn_one per instance, per seed")]
+    for r in results:
+        t = r["table"]
+        ddm, adwin, nb = (t["naive Bayes reset by DDM"], t["naive Bayes reset by ADWIN (default)"],
+                          t["naive Bayes, no reset"])
+        for key, unit, what in measures_:
+            for name, m in t.items():
+                s = m[key]
+                if s is None:
+                    continue
+                target = meets = None
+                if name == OURS and r["stream"] == "STAGGER" and key == "accuracy":
+                    target, meets = "≥ DDM-reset naive Bayes", s["median"] >= ddm["accuracy"]["median"]
+                elif name == OURS and r["stream"] == "STAGGER" and key == "errors_100":
+                    target, meets = "≤ DDM-reset naive Bayes", s["median"] <= ddm["errors_100"]["median"]
+                elif name == OURS and r["stream"] == "STAGGER" and key == "false_alarms":
+                    target, meets = "0", s["max"] == 0
+                elif name == OURS and r["stream"] == "SEA" and key == "recovery":
+                    target, meets = "≤ ADWIN-reset naive Bayes", s["median"] <= adwin["recovery"]["median"]
+                elif name == OURS and key == "us":
+                    target, meets = "≥ 10x faster than river's naive Bayes", nb["us"]["median"] >= 10 * s["median"]
+                ours = t[OURS][key]
+                ratio = (s["median"] / ours["median"]) if ours and ours["median"] else None
+                rows.append(row(f"stream {r['stream']}: {what}", name, unit, [s["min"], s["median"], s["max"]],
+                                ratio_to_ours=ratio, target=target, meets_target=meets,
+                                note=f"{r['seeds']} seeds, {r['size']} instances per concept"))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="2 seeds, small sizes (STAGGER 300, SEA 1500)")
     ap.add_argument("--out", default=None, help="directory of the results (default: bench/, or bench/out/ with --quick)")
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 10; 2 with --quick)")
     ap.add_argument("--only", choices=sorted(STREAMS), nargs="*", default=None)
-    ap.add_argument("--json", default=None, help="also write the summaries as JSON here")
+    ap.add_argument("--json", default=None, help="write bench/README.md's protocol rows here (bench/run); the "
+                    "markdown then goes next to it unless --out is given")
     args = ap.parse_args(argv)
     n_seeds = args.seeds or (2 if args.quick else 10)
     sizes = {"STAGGER": 300 if args.quick else 1000, "SEA": 1500 if args.quick else 12_500}
-    out_dir = Path(args.out) if args.out else (HERE / "out" if args.quick else HERE)
+    if args.out:
+        out_dir = Path(args.out)
+    elif args.json:
+        out_dir = Path(args.json).resolve().parent
+    else:
+        out_dir = HERE / "out" if args.quick else HERE
     out_dir.mkdir(parents=True, exist_ok=True)
     results = [bench(s, list(range(1, n_seeds + 1)), sizes[s]) for s in (args.only or ["STAGGER", "SEA"])]
     command = "python bench/bench_stream.py" + (" --quick" if args.quick else "") + \
@@ -306,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
     (out_dir / "stream_results.md").write_text(render(results, command))
     (out_dir / "stream_results.json").write_text(json.dumps(results, indent=1, allow_nan=False))
     if args.json:
-        Path(args.json).write_text(json.dumps(results, allow_nan=False))
+        Path(args.json).write_text(json.dumps(protocol_rows(results), indent=1, allow_nan=False))
     print(render(results, command))
     return 0
 

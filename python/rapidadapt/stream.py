@@ -74,6 +74,32 @@ def _is_missing(v: Any) -> bool:
     return v is None or (isinstance(v, float) and v != v)
 
 
+def _rule_state(rule: Any) -> Any:
+    """A keeping rule object as a picklable tuple (the rule bindings have no pickle support)."""
+    if isinstance(rule, _core.SignificanceConfig):
+        return ("__rule__", "SignificanceConfig", dict(theta=rule.theta, u=rule.u, criterion=rule.criterion,
+                                                       liveness=rule.liveness, forget=rule.forget,
+                                                       capacity=rule.capacity, estimator=rule.estimator))
+    if isinstance(rule, _core.KeepAll):
+        return ("__rule__", "KeepAll", dict(estimator=rule.estimator))
+    if isinstance(rule, _core.Window):
+        return ("__rule__", "Window", dict(n=rule.n, estimator=rule.estimator))
+    if isinstance(rule, _core.Forgetting):
+        return ("__rule__", "Forgetting", dict(decay=rule.decay, estimator=rule.estimator))
+    return rule
+
+
+def _rule_from_state(state: Any) -> Any:
+    if isinstance(state, tuple) and len(state) == 3 and state[0] == "__rule__":
+        kwargs = dict(state[2])
+        if state[1] == "Window":
+            return _core.Window(kwargs.pop("n"), **kwargs)
+        if state[1] == "Forgetting":
+            return _core.Forgetting(kwargs.pop("decay"), **kwargs)
+        return getattr(_core, state[1])(**kwargs)
+    return state
+
+
 def _binomial_tail(k: int, n: int, p: float) -> float:
     """P[Binomial(n, p) >= k] = I_p(k, n - k + 1), evaluated by the core's degree of confidence:
     confidence([n - k + 1, k], u=p)[0] = I_p(k, n - k + 1) (design.md §4.1)."""
@@ -151,7 +177,8 @@ class SignificanceNB(_Base):
       category (1, 1.0 and True are the same category, as dict keys); ``None`` and float NaN mean
       "absent".
     - A feature missing from x (or absent) is learned, and predicted, as the value "absent" of
-      that feature, a category like any other.
+      that feature, a category like any other. A feature exists from the first datum that has
+      it; the data before are not counted for it (its stores start empty).
     - At prediction, a feature never learned is ignored, and so is a value never learned for a
       feature: it contributes no evidence (likelihood 1 for every class: it is marginalised out).
     - Before anything is learned ``predict_proba_one`` returns ``{}`` and ``predict_one`` None;
@@ -252,6 +279,19 @@ class SignificanceNB(_Base):
         self._dirty = False                             # classes/values added, learner not yet grown
         self._drift = False
         self._changes: list[int] = []
+
+    # ----------------------------------------------------------------- pickling (copy, deepcopy)
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["rule"] = _rule_state(state["rule"])
+        state["_rule"] = _rule_state(state["_rule"])
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state = dict(state)
+        state["rule"] = _rule_from_state(state["rule"])
+        state["_rule"] = _rule_from_state(state["_rule"])
+        self.__dict__.update(state)
 
     # ----------------------------------------------------------------- river's metadata
     @property
@@ -617,15 +657,15 @@ class SignificanceNB(_Base):
 
     def learn_many(self, X: Any, y: Any, **kwargs: Any) -> None:
         """Learn the rows of X (a DataFrame: columns are features; a 2-D array: column j is
-        feature j) with classes y in order; the same model as ``learn_one`` row by row (a column
-        missing from X, or NaN, is "absent", as a key missing from x)."""
+        feature j) with classes y in order: exactly ``learn_one`` row by row, on the row's dict
+        without its missing (None/NaN) entries."""
         columns, rows = self._rows(X)
         labels = list(y.tolist() if hasattr(y, "tolist") else y)
         if len(labels) != len(rows):
             raise ValueError(f"X has {len(rows)} rows but y has {len(labels)} labels")
+        names = columns if columns is not None else range(len(rows[0]) if rows else 0)
         for j, row in enumerate(rows):
-            x = dict(zip(columns, row)) if columns is not None else dict(enumerate(row))
-            self.learn_one(x, labels[j])
+            self.learn_one({k: v for k, v in zip(names, row) if not _is_missing(v)}, labels[j])
 
     def predict_proba_many(self, X: Any):
         """A DataFrame (one column per class, in ``classes`` order) of ``predict_proba_one``."""
