@@ -24,6 +24,8 @@ Protocol (design.md §4.13): prequential (each instance is first predicted, then
   concept minus tol (STAGGER w = 50, tol = 0.02; SEA w = 500, tol = 0.01); for the change events:
   delay = first event in [change, change + horizon) minus change (horizon 250 for STAGGER, 2500
   for SEA), a miss when there is none, and a false alarm for every other event.
+- Data held at the end (our rows): the data the learner's prior store holds after the last
+  instance (every datum learned since the last restart, unless a rule or keep_confidence drops some).
 - Cost: µs per instance of the prequential loop (predict_one + learn_one), on this machine, shared.
 
 Figures: median [min, max] over the seeds; recovery, delay and errors after a change are pooled
@@ -159,6 +161,7 @@ def methods(seed: int, nominal) -> list[tuple[str, object, bool]]:
         ("SignificanceNB (ours)", lambda: Ours(), True),
         ("SignificanceNB, keep_confidence=0.99", lambda: Ours(keep_confidence=0.99), True),
         ("SignificanceNB, rule=\"significance\"", lambda: Ours(rule="significance"), True),
+        ("SignificanceNB, contradiction_confidence=0.95", lambda: Ours(contradiction_confidence=0.95), True),
         ("SignificanceNB, no change events", lambda: Ours(detect_changes=False), False),
         ("naive Bayes reset by DDM", lambda: ResetNB(_drift.binary.DDM), True),
         ("naive Bayes reset by ADWIN (clock 1)", lambda: ResetNB(lambda: _drift.ADWIN(clock=1)), True),
@@ -187,14 +190,16 @@ def run_one(method, data) -> dict:
         if event:
             events.append(t)
     seconds = time.perf_counter() - t0
-    return {"correct": correct, "events": events, "us": seconds / n * 1e6}
+    learner = getattr(getattr(method, "model", None), "learner", None)
+    held = learner.prior_store.total if learner is not None else None  # data held by the prior store
+    return {"correct": correct, "events": events, "us": seconds / n * 1e6, "held": held}
 
 
 def measures(run: dict, data: dict, spec: dict, has_events: bool) -> dict:
     correct, size = run["correct"], data["size"]
     w, tol, horizon = spec["window"], spec["tol"], min(spec["horizon"], size)
     out = {"accuracy": float(correct.mean()), "us": run["us"], "errors_100": [], "recovery": [],
-           "delay": [], "misses": 0, "false_alarms": 0}
+           "delay": [], "misses": 0, "false_alarms": 0, "held": run["held"]}
     for c in data["changes"]:
         seg = correct[c:c + size]
         out["errors_100"].append(int((~seg[:100]).sum()))
@@ -241,6 +246,7 @@ def bench(stream: str, seeds: list[int], size: int) -> dict:
             "misses": summary([r["misses"] for r in rows]) if flags[name] else None,
             "false_alarms": summary([r["false_alarms"] for r in rows]) if flags[name] else None,
             "us": summary([r["us"] for r in rows]),
+            "held": summary([r["held"] for r in rows]) if rows[0]["held"] is not None else None,
             "changes": len(pooled("recovery")),
         }
     return {"stream": stream, "seeds": len(seeds), "size": size, "table": table}
@@ -258,11 +264,12 @@ def fmt(s: dict | None, digits: int = 0, scale: float = 1.0) -> str:
 
 def markdown_table(result: dict) -> str:
     lines = ["| method | accuracy | errors in first 100 after a change | recovery | detection delay | "
-             "false alarms | misses | µs / instance |",
-             "|---|---|---|---|---|---|---|---|"]
+             "false alarms | misses | data held at the end | µs / instance |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, r in result["table"].items():
         lines.append(f"| {name} | {fmt(r['accuracy'], 4)} | {fmt(r['errors_100'])} | {fmt(r['recovery'])} | "
-                     f"{fmt(r['delay'])} | {fmt(r['false_alarms'])} | {fmt(r['misses'])} | {fmt(r['us'], 1)} |")
+                     f"{fmt(r['delay'])} | {fmt(r['false_alarms'])} | {fmt(r['misses'])} | {fmt(r['held'])} | "
+                     f"{fmt(r['us'], 1)} |")
     return "\n".join(lines)
 
 

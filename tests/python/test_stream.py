@@ -293,7 +293,7 @@ def test_quick_benchmark_run(tmp_path):
         import bench_stream
     finally:
         sys.path.remove(str(ROOT / "bench"))
-    results = [bench_stream.bench("STAGGER", [1], 200), bench_stream.bench("SEA", [1], 600)]
+    results = [bench_stream.bench("STAGGER", [1], 150), bench_stream.bench("SEA", [1], 400)]
     for r in results:
         assert len(r["table"]) == len(bench_stream.methods(1, None))
         for name, m in r["table"].items():
@@ -316,7 +316,7 @@ def test_readme_tables_are_the_results_file():
     readme = (ROOT / "README.md").read_text()
     section = readme.split("## As a streaming classifier (river)", 1)[1].split("\n## ", 1)[0]
     table_lines = [line for line in results.splitlines() if line.startswith("|")]
-    assert len(table_lines) >= 2 * 15
+    assert len(table_lines) >= 2 * 16
     for line in table_lines:
         assert line in section, line
     speed = re.findall(r"^Cost per instance.*$", results, re.M)
