@@ -27,7 +27,6 @@ Example::
 from __future__ import annotations
 
 import json
-import math
 import zlib
 from collections import deque
 from typing import Any, Hashable, Iterable, Mapping
@@ -398,7 +397,6 @@ class SignificanceNB(_Base):
             except (KeyError, TypeError):
                 pass
         items = list(self._items(x))
-        grow_values: list[tuple[int, Hashable]] = []
         new_features: list[Hashable] = []
         for key, v in items:
             try:

@@ -4,7 +4,6 @@ quick run of bench/bench_stream.py. No timing is asserted."""
 from __future__ import annotations
 
 import copy
-import itertools
 import math
 import pickle
 import random
@@ -322,3 +321,11 @@ def test_readme_tables_are_the_results_file():
     speed = re.findall(r"^Cost per instance.*$", results, re.M)
     assert speed and all(s in section for s in speed)
     assert readme.index("## As a streaming classifier (river)") < readme.index("## Performance")
+
+
+def test_module_docstring_example_runs():
+    import doctest
+
+    import rapidadapt.stream
+
+    assert doctest.testmod(rapidadapt.stream).failed == 0
