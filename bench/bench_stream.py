@@ -18,6 +18,9 @@ Protocol (design.md §4.13): prequential (each instance is first predicted, then
   D": D (a river detector) is fed the prequential error (1 when the prediction was wrong) and the
   naive Bayes is replaced by a fresh one when D.drift_detected, before the datum is learned.
   PageHinkley runs with mode="up" (an error rate is watched for increases only).
+- river's DriftRetrainingClassifier around the same naive Bayes: with ADWIN,
+  train_in_background=False (ADWIN has no warning zone, so it is the ADWIN reset again, through
+  river's wrapper); with DDM, the default background model trained from DDM's warning.
 - Measures per run: prequential accuracy; errors in the first 100 instances after each change;
   recovery after each change: the first s ≥ 0 such that the accuracy over the w instances
   [change + s, change + s + w) is at least the method's own accuracy over the last quarter of that
