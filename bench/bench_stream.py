@@ -23,8 +23,11 @@ Protocol (design.md §4.13): prequential (each instance is first predicted, then
   river's wrapper); with DDM, the default background model trained from DDM's warning.
 - Measures per run: prequential accuracy; errors in the first 100 instances after each change;
   recovery after each change: the first s ≥ 0 such that the accuracy over the w instances
-  [change + s, change + s + w) is at least the method's own accuracy over the last quarter of that
-  concept minus tol (STAGGER w = 50, tol = 0.02; SEA w = 500, tol = 0.01); for the change events:
+  [change + s, change + s + w) is at least the new concept's level minus tol (STAGGER w = 50,
+  tol = 0.02; SEA w = 500, tol = 0.01), the concept's length when never. The level is the same for
+  every method: the accuracy, over the last quarter of that concept, of the naive Bayes reset
+  exactly at the true changes (the oracle row). (A method's own final accuracy as the level
+  would reward a method that never gets good.) For the change events:
   delay = first event in [change, change + horizon) minus change (horizon 250 for STAGGER, 2500
   for SEA), a miss when there is none, and a false alarm for every other event.
 - Data held at the end (our rows): the data the learner's prior store holds after the last
@@ -128,6 +131,23 @@ class ResetNB:
         return p, event
 
 
+class OracleNB(ResetNB):
+    """The same naive Bayes, replaced by a fresh one exactly at the true changes: what a perfect
+    detector with no delay would give; it sets every concept's level for the recovery."""
+
+    def __init__(self, changes):
+        super().__init__()
+        self.changes = set(changes)
+
+    def step(self, x, y):
+        if self.t in self.changes:
+            self.model = _nb.MultinomialNB()
+        self.t += 1
+        p = self.model.predict_one(x)
+        self.model.learn_one(x, y)
+        return p, False
+
+
 class Retraining:
     """river.drift.DriftRetrainingClassifier around the same naive Bayes."""
     input = "onehot"
@@ -198,18 +218,24 @@ def run_one(method, data) -> dict:
     return {"correct": correct, "events": events, "us": seconds / n * 1e6, "held": held}
 
 
-def measures(run: dict, data: dict, spec: dict, has_events: bool) -> dict:
+def concept_levels(oracle: dict, data: dict) -> list[float]:
+    """Each new concept's level: the oracle's accuracy over the last quarter of that concept."""
+    size = data["size"]
+    return [float(oracle["correct"][c + size - size // 4:c + size].mean()) for c in data["changes"]]
+
+
+def measures(run: dict, data: dict, spec: dict, has_events: bool, levels: list[float]) -> dict:
     correct, size = run["correct"], data["size"]
     w, tol, horizon = spec["window"], spec["tol"], min(spec["horizon"], size)
     out = {"accuracy": float(correct.mean()), "us": run["us"], "errors_100": [], "recovery": [],
            "delay": [], "misses": 0, "false_alarms": 0, "held": run["held"]}
-    for c in data["changes"]:
+    for c, level in zip(data["changes"], levels):
         seg = correct[c:c + size]
         out["errors_100"].append(int((~seg[:100]).sum()))
-        level = seg[-size // 4:].mean() - tol
+        level -= tol
         acc = np.convolve(seg.astype(float), np.ones(w) / w, mode="valid")  # acc[s] over [s, s + w)
         hit = np.flatnonzero(acc >= level - 1e-12)
-        out["recovery"].append(int(hit[0]) if hit.size else len(seg))
+        out["recovery"].append(int(hit[0]) if hit.size else len(seg))  # never: the concept's length
     if has_events:
         used = set()
         for c in data["changes"]:
@@ -233,11 +259,16 @@ def bench(stream: str, seeds: list[int], size: int) -> dict:
     spec = STREAMS[stream]
     per: dict[str, list[dict]] = {}
     flags: dict[str, bool] = {}
+    oracle_name = "naive Bayes reset at the true changes (oracle)"
     for seed in seeds:
         data = make_stream(stream, seed, size)
+        oracle = run_one(OracleNB(data["changes"]), data)
+        levels = concept_levels(oracle, data)
         for name, factory, has_events in methods(seed, data["nominal"]):
-            per.setdefault(name, []).append(measures(run_one(factory(), data), data, spec, has_events))
+            per.setdefault(name, []).append(measures(run_one(factory(), data), data, spec, has_events, levels))
             flags[name] = has_events
+        per.setdefault(oracle_name, []).append(measures(oracle, data, spec, False, levels))
+        flags[oracle_name] = False
     table = {}
     for name, rows in per.items():
         pooled = lambda key: [v for r in rows for v in r[key]]  # noqa: E731

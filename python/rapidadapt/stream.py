@@ -207,7 +207,7 @@ class SignificanceNB(_Base):
                  criterion: str = "decision", liveness: bool = True, forget: str = "none",
                  capacity: int = 0, window_size: int = 100, decay: float = 0.99, estimator: str = "mean",
                  keep_confidence: float | None = None, detect_changes: bool = True,
-                 contradiction_confidence: float = 0.0, windows: tuple = (30, 300), delta: float = 1e-4,
+                 contradiction_confidence: float = 0.0, windows: tuple = (30, 300, 1000), delta: float = 1e-4,
                  min_contradictions: int = 3, min_reference: int = 300, warmup: int = 30):
         self.rule = rule
         self.theta = theta

@@ -294,14 +294,15 @@ def test_quick_benchmark_run(tmp_path):
         sys.path.remove(str(ROOT / "bench"))
     results = [bench_stream.bench("STAGGER", [1], 150), bench_stream.bench("SEA", [1], 400)]
     for r in results:
-        assert len(r["table"]) == len(bench_stream.methods(1, None))
+        assert len(r["table"]) == len(bench_stream.methods(1, None)) + 1  # + the oracle
         for name, m in r["table"].items():
             assert 0.0 <= m["accuracy"]["median"] <= 1.0
             assert m["changes"] == (2 if r["stream"] == "STAGGER" else 3)
             assert (m["misses"] is None) == (m["false_alarms"] is None)
             assert (m["misses"] is None) == (name in ("SignificanceNB, no change events", "naive Bayes, no reset",
                                                      "naive Bayes, blind reset every 200",
-                                                     "HoeffdingAdaptiveTreeClassifier"))
+                                                     "HoeffdingAdaptiveTreeClassifier",
+                                                     "naive Bayes reset at the true changes (oracle)"))
     text = bench_stream.render(results, "python bench/bench_stream.py --quick")
     assert text.count("| SignificanceNB (ours) |") == 2 and "## STAGGER" in text and "## SEA" in text
     rows = bench_stream.protocol_rows(results)
