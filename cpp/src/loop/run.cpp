@@ -1,5 +1,9 @@
 #include "rapidadapt/loop/run.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -18,15 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr long kPolicyWindow = 20;  // informative ticks in the trailing window of the policy measure
-
-// Per-tick behavior columns as compact text: one character per tick, '0' + (value + 1).
-std::string encode(const std::vector<int>& v) {
-  std::string s(v.size(), '0');
-  for (std::size_t i = 0; i < v.size(); ++i) s[i] = static_cast<char>('0' + v[i] + 1);
-  return s;
-}
-
+// Format-1 checkpoints: per-tick behavior columns, one character per tick, '0' + (value + 1).
 std::vector<int> decode(const std::string& s, int behaviors, const std::string& origin) {
   std::vector<int> v(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -34,32 +30,6 @@ std::vector<int> decode(const std::string& s, int behaviors, const std::string& 
     if (v[i] < -1 || v[i] >= behaviors) throw CheckpointError(origin + ": a recorded behavior is out of range");
   }
   return v;
-}
-
-const char* behavior_name(int b) {
-  static const char* names[] = {"forward", "left", "right"};
-  return b >= 0 && b < 3 ? names[b] : "other";
-}
-
-// Switch ticks and labels of the scenario's schedule (the first entry is the start, not a switch).
-struct SwitchPoint {
-  long tick;
-  int label;  // behavior (preference) or policy index
-  std::string name;
-};
-
-std::vector<SwitchPoint> switch_points(const ScenarioSpec& spec) {
-  std::vector<SwitchPoint> out;
-  if (spec.teacher.kind == "policy") {
-    for (const auto& [step, policy] : spec.teacher.policy_schedule) {
-      out.push_back({static_cast<long>(step), static_cast<int>(policy), policy_name(policy)});
-    }
-  } else {
-    for (const auto& [t, b] : spec.teacher.preference_schedule) {
-      out.push_back({static_cast<long>(std::llround(t * spec.rate_hz)), b, behavior_name(b)});
-    }
-  }
-  return out;
 }
 
 // Strict JSON: a time that never came is null, not Infinity.
@@ -72,11 +42,12 @@ json count_or_number(double x) {
 
 }  // namespace
 
-Run::Run(const ScenarioSpec& spec) : scenario_(spec) {
-  const auto n = static_cast<std::size_t>(spec.ticks());
-  for (auto* v : {&actions_, &predicted_, &intended_, &alternative_, &prior_choice_, &kept_label_}) v->reserve(n);
-  if (scenario_.ask_rule()) asked_.reserve(n);
-}
+namespace {
+int action_values(const Scenario& sc) { return std::max(sc.world().behavior_count(), sc.spec().behaviors) + 1; }
+}  // namespace
+
+Run::Run(const ScenarioSpec& spec)
+    : scenario_(spec), actions_(action_values(scenario_)), predicted_(action_values(scenario_)), asked_(3), measures_(spec) {}
 
 namespace {
 
@@ -140,10 +111,53 @@ ScenarioSpec Run::checkpoint_scenario(const std::string& checkpoint_path) {
   }
 }
 
+namespace {
+
+// A field of a run checkpoint, read strictly: CheckpointError naming the field when absent or of another type.
+template <typename T>
+T field(const json& j, const char* key, const std::string& origin) {
+  if (!j.contains(key)) throw CheckpointError(origin + ": the run checkpoint has no '" + key + "'");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw CheckpointError(origin + ": field '" + key + "' is " + short_dump(j.at(key)) + ", not of the expected type");
+  }
+}
+
+std::int64_t count_field(const json& j, const char* key, std::int64_t most, const std::string& origin) {
+  const json& v = j.contains(key) ? j.at(key) : json();
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || v.get<std::int64_t>() > most || (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(most)))
+    throw CheckpointError(origin + ": field '" + key + "' is " + (j.contains(key) ? short_dump(v) : std::string("missing")) +
+                          "; allowed are whole numbers in [0, " + std::to_string(most) + "]");
+  return v.get<std::int64_t>();
+}
+
+RunLengthColumn column_field(const json& j, const char* key, int values, std::int64_t ticks, const std::string& origin) {
+  const json c = field<json>(j, key, origin);
+  if (!c.is_object() || !c.contains("values") || !c.contains("runs") || !c.at("runs").is_string())
+    throw CheckpointError(origin + ": field '" + key + "' is not a run-length column ({\"values\": N, \"runs\": \"...\"})");
+  if (c.at("values") != values)
+    throw CheckpointError(origin + ": field '" + key + ".values' is " + short_dump(c.at("values")) + "; this scenario's columns hold " +
+                          std::to_string(values));
+  try {
+    RunLengthColumn column = RunLengthColumn::from_text(c.at("runs").get<std::string>(), values);
+    if (column.size() != ticks)
+      throw CheckpointError(origin + ": field '" + key + "' holds " + std::to_string(column.size()) + " ticks, 'ticks' says " +
+                            std::to_string(ticks));
+    return column;
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(origin + ": field '" + key + "': " + e.what());
+  }
+}
+
+}  // namespace
+
 void Run::resume(const std::string& checkpoint_path) {
   const json j = run_document(checkpoint_path);
+  const std::string origin = "'" + checkpoint_path + "'";
+  if (!j.is_object()) throw CheckpointError(origin + ": the run checkpoint is not a JSON object");
   // How long and how fast a run goes may change on resume; what it simulates may not.
-  ScenarioSpec saved = parse_scenario(j.at("scenario").dump(), "in the checkpoint");
+  ScenarioSpec saved = parse_scenario(field<json>(j, "scenario", origin).dump(), "in the checkpoint");
   saved.duration_s = scenario_.spec().duration_s;
   saved.pacing = scenario_.spec().pacing;
   saved.overrun = scenario_.spec().overrun;
@@ -154,7 +168,12 @@ void Run::resume(const std::string& checkpoint_path) {
                           short_dump(value_at(a, setting)) + " in the checkpoint and " + short_dump(value_at(b, setting)) +
                           " in this run; resume with the checkpoint's own scenario (give no SCENARIO) or the same options");
   }
-  const auto done_ticks = static_cast<std::int64_t>(j.at("ticks").get<std::size_t>());
+  // Format 1 (before run-length columns): every column one character per tick; format 2: run-length
+  // columns and the summary's measures so far (design.md §7.1).
+  const std::int64_t format = j.contains("format") ? count_field(j, "format", 1 << 20, origin) : 1;
+  if (format != 1 && format != 2)
+    throw CheckpointError(origin + " has run checkpoint format " + std::to_string(format) + "; this build reads formats 1 and 2");
+  const std::int64_t done_ticks = count_field(j, "ticks", std::int64_t(1) << 50, origin);
   if (scenario_.spec().ticks() < done_ticks) {
     char held[64];
     std::snprintf(held, sizeof held, "%lld ticks (%g s)", static_cast<long long>(done_ticks),
@@ -162,55 +181,94 @@ void Run::resume(const std::string& checkpoint_path) {
     throw std::invalid_argument("the checkpoint already holds " + std::string(held) +
                                 "; a resumed run must last at least that long (--duration)");
   }
-  const std::string origin = "'" + checkpoint_path + "'";
-  const int behaviors = std::max(scenario_.world().behavior_count(), scenario_.spec().behaviors);
-  const std::vector<int> actions = decode(j.at("actions").get<std::string>(), behaviors, origin);
-  std::vector<int> predicted = decode(j.at("predicted").get<std::string>(), behaviors, origin);
-  std::vector<int> intended = decode(j.at("intended").get<std::string>(), behaviors, origin);
-  std::vector<int> alternative = decode(j.at("alternative").get<std::string>(), behaviors, origin);
-  std::vector<int> prior_choice = decode(j.at("prior_choice").get<std::string>(), behaviors, origin);
-  if (!j.contains("kept_label")) throw CheckpointError(origin + " was written by an older version (no kept_label column)");
-  std::vector<int> kept_label = decode(j.at("kept_label").get<std::string>(), behaviors, origin);
-  if (predicted.size() != actions.size() || intended.size() != actions.size() || alternative.size() != actions.size() ||
-      prior_choice.size() != actions.size() || kept_label.size() != actions.size()) {
-    throw CheckpointError(origin + ": the recorded columns differ in length");
-  }
-  std::unique_ptr<Learner> learner = learner_from_checkpoint(j.at("model").get<std::string>(), origin);
-  // Asking (design.md §4.12): the requests are replayed too, and the rule's own state restored.
-  std::vector<int> asked;
+  const std::int64_t taught = count_field(j, "taught", done_ticks, origin);
+  const int values = action_values(scenario_);
+  const int behaviors = values - 1;
   AskRule* rule = scenario_.ask_rule();
-  if (rule) {
-    if (!j.contains("asked") || !j.contains("ask_state")) throw CheckpointError(origin + ": the run asked, but the checkpoint has no requests");
-    asked = decode(j.at("asked").get<std::string>(), 2, origin);
-    if (asked.size() != actions.size()) throw CheckpointError(origin + ": the recorded columns differ in length");
+  RunLengthColumn actions(values), predicted(values), asked(3);
+  RunMeasures measures(scenario_.spec());
+  std::int64_t asked_count = 0;
+  if (format == 1) {
+    const auto column = [&](const char* key, int range) {
+      std::vector<int> v = decode(field<std::string>(j, key, origin), range, origin);
+      if (static_cast<std::int64_t>(v.size()) != done_ticks) throw CheckpointError(origin + ": the recorded columns differ in length");
+      return v;
+    };
+    if (!j.contains("kept_label")) throw CheckpointError(origin + " was written by an older version (no kept_label column)");
+    const std::vector<int> a = column("actions", behaviors), p = column("predicted", behaviors), in = column("intended", behaviors),
+                           al = column("alternative", behaviors), pc = column("prior_choice", behaviors),
+                           kl = column("kept_label", behaviors);
+    std::vector<int> q;
+    if (rule) {
+      if (!j.contains("asked") || !j.contains("ask_state")) throw CheckpointError(origin + ": the run asked, but the checkpoint has no requests");
+      q = column("asked", 2);
+    }
+    for (std::int64_t k = 0; k < done_ticks; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      actions.push(a[i]);
+      if (rule) {
+        predicted.push(p[i]);
+        asked.push(q[i]);
+        asked_count += q[i] > 0;
+      }
+      measures.add(k, {p[i], in[i], al[i], pc[i], kl[i]});
+    }
+  } else {
+    actions = column_field(j, "actions", values, done_ticks, origin);
+    try {
+      measures.restore_state(field<json>(j, "measures", origin).dump(), done_ticks);
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError(origin + ": field 'measures': " + e.what());
+    } catch (const json::exception& e) {
+      throw CheckpointError(origin + ": field 'measures' is malformed (" + e.what() + ")");
+    }
+    if (rule) {
+      if (!j.contains("asked") || !j.contains("ask_state")) throw CheckpointError(origin + ": the run asked, but the checkpoint has no requests");
+      predicted = column_field(j, "predicted", values, done_ticks, origin);
+      asked = column_field(j, "asked", 3, done_ticks, origin);
+      asked_count = count_field(j, "asked_count", done_ticks, origin);
+    }
   }
+  std::unique_ptr<Learner> learner = learner_from_checkpoint(field<std::string>(j, "model", origin), origin);
+  // Asking (design.md §4.12): the requests are replayed too, and the rule's own state restored.
   World& world = scenario_.world();
   Teacher& teacher = scenario_.teacher();
   const double period = scenario_.loop().period();
-  for (std::size_t k = 0; k < actions.size(); ++k) {
-    const int a = actions[k];
+  RunLengthColumn::Cursor action_at(actions), predicted_at(predicted), asked_at(asked);
+  std::int64_t counted = 0;
+  for (std::int64_t k = 0; k < done_ticks; ++k) {
+    const int a = action_at.next();
     if (a < 0) throw CheckpointError(origin + ": a recorded action is missing");
-    if (rule) teacher.robot_request(asked[k] > 0, predicted[k]);
+    if (rule) {
+      const int q = asked_at.next();
+      if (q < 0) throw CheckpointError(origin + ": a recorded request is missing");
+      counted += q;
+      teacher.robot_request(q > 0, predicted_at.next());
+    }
     teacher.command(world.time(), world);  // keeps the teacher's own state in step
     world.apply(a);
     world.advance(period);
     if (teacher.episode_over(world.time(), world)) world.restart();
   }
-  actions_ = actions;
-  predicted_ = std::move(predicted);
-  intended_ = std::move(intended);
-  alternative_ = std::move(alternative);
-  prior_choice_ = std::move(prior_choice);
-  kept_label_ = std::move(kept_label);
-  taught_ = j.at("taught").get<std::int64_t>();
+  if (rule && counted != asked_count)
+    throw CheckpointError(origin + ": field 'asked_count' is " + std::to_string(asked_count) + ", the requests recorded number " +
+                          std::to_string(counted));
   if (rule) {
     try {
-      rule->restore_state(j.at("ask_state").get<std::string>());
+      rule->restore_state(field<std::string>(j, "ask_state", origin));
+    } catch (const CheckpointError&) {
+      throw;
     } catch (const std::exception& e) {
       throw CheckpointError(origin + ": the ask rule's state is invalid (" + e.what() + ")");
     }
-    asked_ = std::move(asked);
   }
+  actions_ = std::move(actions);
+  predicted_ = std::move(predicted);
+  asked_ = std::move(asked);
+  measures_ = std::move(measures);
+  ticks_ = done_ticks;
+  taught_ = taught;
+  asked_count_ = asked_count;
   scenario_.replace_learner(std::move(learner));
 }
 
@@ -218,14 +276,16 @@ void Run::drain(std::FILE* csv) {
   TickLog& log = scenario_.loop().log();
   for (std::size_t k = 0; k < log.size(); ++k) {
     const Eigen::Index r = log.row(k);
-    actions_.push_back(log.action[r]);
-    predicted_.push_back(log.predicted[r]);
-    intended_.push_back(log.intended[r]);
-    alternative_.push_back(log.alternative[r]);
-    prior_choice_.push_back(unique_argmax(log.prior.row(r).transpose()));
-    kept_label_.push_back(log.prior_kept[r] ? log.demonstrated[r] : -1);
+    actions_.push(log.action[r]);
+    if (log.asking) {
+      predicted_.push(log.predicted[r]);
+      asked_.push(log.asked[r] ? 1 : 0);
+      asked_count_ += log.asked[r] ? 1 : 0;
+    }
+    measures_.add(ticks_, {log.predicted[r], log.intended[r], log.alternative[r], unique_argmax(log.prior.row(r).transpose()),
+                           log.prior_kept[r] ? log.demonstrated[r] : -1});
     taught_ += log.teaching[r];
-    if (log.asking) asked_.push_back(log.asked[r] ? 1 : 0);
+    ++ticks_;
     if (csv) log.append_csv_row(k, csv_buffer_);
   }
   log.clear();  // before writing: a failed write must not leave these ticks to be recorded twice
@@ -235,6 +295,71 @@ void Run::drain(std::FILE* csv) {
     csv_buffer_.clear();
     if (!written) throw FileError(std::string("cannot write the log: ") + std::strerror(error));
   }
+}
+
+namespace {
+
+// The log on disk before a checkpoint (the checkpoint must never hold ticks the log lacks).
+void sync_log(std::FILE* csv) {
+  if (std::fflush(csv) != 0 || ::fsync(::fileno(csv)) != 0)
+    throw FileError(std::string("cannot write the log: ") + std::strerror(errno));
+}
+
+}  // namespace
+
+// A resumed (or continued) run's log may hold rows the checkpoint does not (written after it, before a
+// SIGKILL), and a torn last row: cut it back to its complete rows of ticks before `next_time` (the
+// time of the first tick still to run). Rows are in time order, so the cut is found from the end.
+void Run::cut_log(const std::string& path) const {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return;  // a new log
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size == 0) return;
+  const std::string header = scenario_.loop().log().csv_header();
+  const auto size = static_cast<std::int64_t>(st.st_size);
+  const auto read_at = [&](std::int64_t offset, std::int64_t n) {
+    std::string buffer(static_cast<std::size_t>(n), '\0');
+    std::int64_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::pread(fd, buffer.data() + got, static_cast<std::size_t>(n - got), offset + got);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) throw FileError("cannot read the log '" + path + "' to resume it: " + std::strerror(r < 0 ? errno : EIO));
+      got += r;
+    }
+    return buffer;
+  };
+  const auto head = static_cast<std::int64_t>(header.size());
+  if (size < head || read_at(0, head) != header)
+    throw std::invalid_argument("the log '" + path + "' does not begin with this scenario's CSV header: it is not this run's log "
+                                "(give --log a new path)");
+  const double next_time = scenario_.world().time();
+  std::int64_t keep = -1;  // the end of the last complete row before next_time
+  for (std::int64_t window = std::int64_t(1) << 20;; window *= 2) {
+    const std::int64_t start = std::max(head, size - window);
+    const std::string tail = read_at(start, size - start);
+    // Complete rows inside the window; the first one is only known to start a row at the header.
+    std::size_t row = 0;
+    if (start > head) {
+      const std::size_t nl = tail.find('\n');
+      row = nl == std::string::npos ? tail.size() : nl + 1;
+    }
+    while (row < tail.size()) {
+      const std::size_t nl = tail.find('\n', row);
+      if (nl == std::string::npos) break;  // a torn row
+      char* end = nullptr;
+      const double t = std::strtod(tail.c_str() + row, &end);
+      if (end != tail.c_str() + row && *end == ',' && t < next_time) keep = start + static_cast<std::int64_t>(nl + 1);
+      row = nl + 1;
+    }
+    if (keep >= 0 || start == head) break;
+  }
+  if (keep < 0) keep = head;
+  if (keep < size && ::ftruncate(fd, static_cast<off_t>(keep)) != 0)
+    throw FileError("cannot cut the log '" + path + "' back to the checkpoint: " + std::strerror(errno));
 }
 
 void Run::check_outputs(const RunOptions& options) {
@@ -261,7 +386,9 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
   check_outputs(options);
   std::FILE* csv = nullptr;
   if (!options.log_path.empty()) {
-    // A resumed run appends to its log; a new or empty file gets the header first.
+    // A resumed run appends to its log, cut back to the checkpoint's ticks; a new or empty file gets
+    // the header first.
+    if (ticks_done() > 0) cut_log(options.log_path);
     csv = std::fopen(options.log_path.c_str(), ticks_done() > 0 ? "a" : "w");
     if (!csv) throw FileError("cannot write the log '" + options.log_path + "': " + std::strerror(errno));
     std::fseek(csv, 0, SEEK_END);
@@ -282,6 +409,7 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
       if (loop.log().size() >= drain_at) drain(csv);
       if (every > 0 && ++since_checkpoint >= every && !options.checkpoint_path.empty()) {
         drain(csv);
+        if (csv) sync_log(csv);
         save_checkpoint(options.checkpoint_path);
         since_checkpoint = 0;
       }
@@ -303,38 +431,32 @@ void Run::execute(const RunOptions& options, const std::atomic<bool>* stop) {
   }
   wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   executed_ += ticks_done() - before;
-  if (csv && std::fclose(csv) != 0) throw FileError("cannot close the log '" + options.log_path + "'");
+  if (csv) {
+    const bool synced = std::fflush(csv) == 0 && ::fsync(::fileno(csv)) == 0;
+    const int error = errno;
+    if (std::fclose(csv) != 0 || !synced)
+      throw FileError("cannot write the log '" + options.log_path + "': " + std::strerror(synced ? errno : error));
+  }
   if (!options.checkpoint_path.empty()) save_checkpoint(options.checkpoint_path);
 }
 
 void Run::save_checkpoint(const std::string& path) const {
   const std::string model = checkpoint_text(scenario_.learner());
+  const auto column = [](const RunLengthColumn& c) { return json{{"values", c.values()}, {"runs", c.text()}}; };
   json payload = {{"scenario", json::parse(scenario_.spec().to_json())},
-                        {"ticks", actions_.size()},
-                        {"taught", taught_},
-                        {"actions", encode(actions_)},
-                        {"predicted", encode(predicted_)},
-                        {"intended", encode(intended_)},
-                        {"alternative", encode(alternative_)},
-                        {"prior_choice", encode(prior_choice_)},
-                        {"kept_label", encode(kept_label_)},
-                        {"model", model}};
+                  {"format", 2},
+                  {"ticks", ticks_},
+                  {"taught", taught_},
+                  {"actions", column(actions_)},
+                  {"measures", json::parse(measures_.state_json())},
+                  {"model", model}};
   if (const AskRule* rule = scenario_.ask_rule()) {
-    payload["asked"] = encode(asked_);
+    payload["predicted"] = column(predicted_);
+    payload["asked"] = column(asked_);
+    payload["asked_count"] = asked_count_;
     payload["ask_state"] = rule->state_json();
   }
   write_file_atomically(path, seal_document("Run", payload.dump()));
-}
-
-long Run::adaptation_ticks_for(int label, long begin, long end) const {
-  const Eigen::Map<const Eigen::VectorXi> predicted(predicted_.data(), static_cast<Eigen::Index>(predicted_.size()));
-  if (scenario_.spec().teacher.kind == "policy") {
-    const Eigen::Map<const Eigen::VectorXi> intended(intended_.data(), static_cast<Eigen::Index>(intended_.size()));
-    const Eigen::Map<const Eigen::VectorXi> alternative(alternative_.data(), static_cast<Eigen::Index>(alternative_.size()));
-    return policy_adaptation_ticks(predicted, intended, alternative, begin, end, kPolicyWindow);
-  }
-  const Eigen::Map<const Eigen::VectorXi> choice(prior_choice_.data(), static_cast<Eigen::Index>(prior_choice_.size()));
-  return rapidadapt::adaptation_ticks(choice, begin, end, label);
 }
 
 RunSummary Run::summary() const {
@@ -350,28 +472,15 @@ RunSummary Run::summary() const {
   r.stored = sc.learner().stored();
   r.pacing = sc.loop().pacing_report();
   r.realtime = sc.spec().pacing == Pacing::realtime;
-  if (sc.spec().ask) {
-    r.asked = 0;
-    for (int a : asked_) r.asked += a;
-  }
-  const auto points = switch_points(sc.spec());
+  if (sc.spec().ask) r.asked = asked_count_;
   const double rate = sc.spec().rate_hz;
-  for (std::size_t s = 1; s < points.size(); ++s) {
-    const long begin = points[s].tick;
-    const long end = std::min<long>(s + 1 < points.size() ? points[s + 1].tick : static_cast<long>(r.ticks), r.ticks);
-    if (begin >= end) continue;  // not reached (the run stopped early)
-    const long ticks = adaptation_ticks_for(points[s].label, begin, end);
+  for (const RunMeasures::Result& m : measures_.results(r.ticks)) {
     SwitchSummary w;
-    w.time_s = begin / rate;
-    w.to = points[s].name;
-    w.adaptation_s = ticks < 0 ? std::numeric_limits<double>::infinity() : ticks / rate;
-    w.rapidness = rapidness((end - begin) / rate, w.adaptation_s);
-    if (sc.spec().teacher.kind != "policy") {
-      const Eigen::Map<const Eigen::VectorXi> label(kept_label_.data(), static_cast<Eigen::Index>(kept_label_.size()));
-      const Eigen::Array<bool, Eigen::Dynamic, 1> kept = label.array() >= 0;
-      const long settle = settle_ticks(kept, label, begin, end, points[s].label);
-      w.settle_s = settle < 0 ? std::numeric_limits<double>::infinity() : settle / rate;
-    }
+    w.time_s = static_cast<double>(m.begin) / rate;
+    w.to = m.name;
+    w.adaptation_s = m.adaptation_ticks < 0 ? std::numeric_limits<double>::infinity() : m.adaptation_ticks / rate;
+    w.rapidness = rapidness(static_cast<double>(m.end - m.begin) / rate, w.adaptation_s);
+    if (!measures_.policy()) w.settle_s = m.settle_ticks < 0 ? std::numeric_limits<double>::infinity() : m.settle_ticks / rate;
     r.switches.push_back(w);
   }
   return r;

@@ -3,15 +3,20 @@
 // One scenario run as the executable performs it: the loop, its per-tick history, the CSV log
 // drained between ticks, run checkpoints and the summary.
 //
-// A run checkpoint holds the scenario, the number of ticks done, the action of every tick and the
-// learner. The world and the teacher are deterministic given the seed and the actions, so resume()
-// replays the actions through a fresh world and teacher (no learning, microseconds per tick) and
-// then loads the learner: the resumed run continues exactly as if it had never stopped.
+// A run checkpoint holds the scenario, the number of ticks done, the action of every tick (run-length
+// encoded: memory grows with the changes of action, about a byte each, not with the ticks), the
+// summary's measures so far and the learner. The world and the teacher are deterministic given the
+// seed and the actions, so resume() replays the actions through a fresh world and teacher (no
+// learning, microseconds per tick) and then loads the learner: the resumed run continues exactly as
+// if it had never stopped. With a log, each checkpoint is written after the log is flushed and
+// synced, and a resumed run cuts the log back to the checkpoint's ticks before appending (so a
+// SIGKILL, then --resume, gives the log an uninterrupted run would have written).
 #include <atomic>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "rapidadapt/loop/run_history.hpp"
 #include "rapidadapt/loop/scenario.hpp"
 
 namespace rapidadapt {
@@ -68,17 +73,21 @@ class Run {
 
   RunSummary summary() const;
   Scenario& scenario() { return scenario_; }
-  std::int64_t ticks_done() const { return static_cast<std::int64_t>(actions_.size()); }
+  std::int64_t ticks_done() const { return ticks_; }
+  // The recorded actions (what a checkpoint holds to replay; its memory grows with the changes).
+  const RunLengthColumn& actions() const { return actions_; }
 
  private:
   void drain(std::FILE* csv);
-  long adaptation_ticks_for(int label, long begin, long end) const;  // label: the preference (unused for policies)
+  void record(int action, int predicted, bool asked, const TickRecord& measured, bool taught);
+  void cut_log(const std::string& path) const;
 
   Scenario scenario_;
-  std::vector<int> actions_, predicted_, intended_, alternative_, prior_choice_;
-  std::vector<int> kept_label_;  // per tick: the demonstrated behavior if the prior store kept it, else -1
-  std::vector<int> asked_;  // with an ask rule: 1 on the ticks the robot asked (replayed on resume)
-  std::int64_t taught_ = 0, executed_ = 0;
+  RunLengthColumn actions_;
+  RunLengthColumn predicted_, asked_;  // with an ask rule: what the robot asked on, replayed on resume
+  RunMeasures measures_;
+  std::int64_t ticks_ = 0, taught_ = 0, asked_count_ = 0, executed_ = 0;
+  double resume_time_ = -1.0;  // after resume(): the time of the first tick not in the checkpoint
   double wall_s_ = 0.0;
   std::string csv_buffer_;
 };
