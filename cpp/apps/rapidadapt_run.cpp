@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -99,6 +100,15 @@ std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
   return app;
 }
 
+// Whatever was printed must reach stdout: a full device or a closed pipe is an error (exit 2), not a
+// summary silently lost.
+int stdout_status() {
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return 0;
+  const int error = errno;
+  std::fprintf(stderr, "rapidadapt-run: cannot write to stdout: %s\n", std::strerror(error ? error : EIO));
+  return 2;
+}
+
 std::vector<std::string> option_names(const CLI::App& app) {
   std::vector<std::string> names;
   for (const CLI::Option* opt : app.get_options()) {
@@ -140,7 +150,7 @@ int main(int argc, char** argv) {
     }
     if (list) {
       for (const auto& n : rapidadapt::builtin_scenario_names()) std::printf("%s\n", n.c_str());
-      return 0;
+      return stdout_status();
     }
     if (options.checkpoint_every > 0 && options.checkpoint.empty()) {
       throw std::invalid_argument("--checkpoint-every needs --checkpoint PATH");
@@ -165,17 +175,19 @@ int main(int argc, char** argv) {
   }
   if (options.print_scenario) {
     std::printf("%s\n", spec.to_json().c_str());
-    return 0;
+    return stdout_status();
   }
   try {
-    rapidadapt::Run run(spec);
-    if (!options.resume.empty()) run.resume(options.resume);
+    // From here on a stop request is honoured between ticks: one during the --resume replay takes
+    // effect when the replay ends (the run then stops after its first tick and saves).
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
+    rapidadapt::Run run(spec);
+    if (!options.resume.empty()) run.resume(options.resume);
     run.execute({options.log, options.checkpoint, options.checkpoint_every}, &stop_requested);
     const rapidadapt::RunSummary summary = run.summary();
     std::fputs((options.json ? summary.to_json() + "\n" : summary.to_text()).c_str(), stdout);
-    return 0;
+    return stdout_status();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rapidadapt-run: %s\n", e.what());
     return 2;
