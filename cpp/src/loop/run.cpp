@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rapidadapt/common/input_files.hpp"
+#include "learning/rule_json.hpp"
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/learning/measures.hpp"
 
@@ -230,6 +231,20 @@ void Run::resume(const std::string& checkpoint_path) {
     }
   }
   std::unique_ptr<Learner> learner = learner_from_checkpoint(field<std::string>(j, "model", origin), origin);
+  // The model must be the learner the scenario builds (a CRC-valid file may hold any model).
+  const Learner& fresh = scenario_.learner();
+  const auto differs = [&](const std::string& setting, const std::string& in_model, const std::string& in_scenario) {
+    throw CheckpointError(origin + ": the model does not fit the scenario: " + setting + " is " + in_model + " in the model and " +
+                          in_scenario + " in the scenario");
+  };
+  const auto list = [](const std::vector<int>& v) { return json(v).dump(); };
+  if (learner->type_name() != fresh.type_name()) differs("the learner type", learner->type_name(), fresh.type_name());
+  if (learner->behaviors() != fresh.behaviors())
+    differs("learner.behaviors", std::to_string(learner->behaviors()), std::to_string(fresh.behaviors()));
+  if (learner->sensor_states() != fresh.sensor_states())
+    differs("the sensor states (robot.sensors)", list(learner->sensor_states()), list(fresh.sensor_states()));
+  if (rule_to_json(learner->rule()) != rule_to_json(fresh.rule()))
+    differs("learner.rule", describe(learner->rule()), describe(fresh.rule()));
   // Asking (design.md §4.12): the requests are replayed too, and the rule's own state restored.
   World& world = scenario_.world();
   Teacher& teacher = scenario_.teacher();
