@@ -87,7 +87,7 @@ std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
       ->check(CLI::IsMember({"skip", "late"}));
   app->add_option_function<std::string>("--seed", [&o](const std::string& v) { o.overrides.seed = checked_seed(v); },
                                         "seed of the world, sensors and teacher, 0..2^64-1 (default: the scenario's)");
-  app->add_option("--log", o.log, "write the tick log as CSV (appended on --resume)");
+  app->add_option("--log", o.log, "write the tick log as CSV (on --resume: cut back to the checkpoint's ticks, then appended)");
   app->add_option("--checkpoint", o.checkpoint, "save a run checkpoint there at the end and on SIGINT/SIGTERM");
   app->add_option_function<std::string>(
       "--checkpoint-every",
