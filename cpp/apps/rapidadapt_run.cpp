@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -87,7 +88,7 @@ std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
       ->check(CLI::IsMember({"skip", "late"}));
   app->add_option_function<std::string>("--seed", [&o](const std::string& v) { o.overrides.seed = checked_seed(v); },
                                         "seed of the world, sensors and teacher, 0..2^64-1 (default: the scenario's)");
-  app->add_option("--log", o.log, "write the tick log as CSV (appended on --resume)");
+  app->add_option("--log", o.log, "write the tick log as CSV (on --resume: cut back to the checkpoint's ticks, then appended)");
   app->add_option("--checkpoint", o.checkpoint, "save a run checkpoint there at the end and on SIGINT/SIGTERM");
   app->add_option_function<std::string>(
       "--checkpoint-every",
@@ -98,6 +99,15 @@ std::unique_ptr<CLI::App> make_app(Options& o, bool& list) {
   app->add_flag("--print-scenario", o.print_scenario, "print the resolved scenario as JSON and exit");
   app->add_flag("--list", list, "list the built-in scenarios and exit");
   return app;
+}
+
+// Whatever was printed must reach stdout: a full device or a closed pipe is an error (exit 2), not a
+// summary silently lost.
+int stdout_status() {
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return 0;
+  const int error = errno;
+  std::fprintf(stderr, "rapidadapt-run: cannot write to stdout: %s\n", std::strerror(error ? error : EIO));
+  return 2;
 }
 
 std::vector<std::string> option_names(const CLI::App& app) {
@@ -141,7 +151,7 @@ int main(int argc, char** argv) {
     }
     if (list) {
       for (const auto& n : rapidadapt::builtin_scenario_names()) std::printf("%s\n", n.c_str());
-      return 0;
+      return stdout_status();
     }
     if (options.checkpoint_every > 0 && options.checkpoint.empty()) {
       throw std::invalid_argument("--checkpoint-every needs --checkpoint PATH");
@@ -166,17 +176,19 @@ int main(int argc, char** argv) {
   }
   if (options.print_scenario) {
     std::printf("%s\n", spec.to_json().c_str());
-    return 0;
+    return stdout_status();
   }
   try {
-    rapidadapt::Run run(spec);
-    if (!options.resume.empty()) run.resume(options.resume);
+    // From here on a stop request is honoured between ticks: one during the --resume replay takes
+    // effect when the replay ends (the run then stops after its first tick and saves).
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
+    rapidadapt::Run run(spec);
+    if (!options.resume.empty()) run.resume(options.resume);
     run.execute({options.log, options.checkpoint, options.checkpoint_every}, &stop_requested);
     const rapidadapt::RunSummary summary = run.summary();
     std::fputs((options.json ? summary.to_json() + "\n" : summary.to_text()).c_str(), stdout);
-    return 0;
+    return stdout_status();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rapidadapt-run: %s\n", e.what());
     return 2;
