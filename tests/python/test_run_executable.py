@@ -10,13 +10,7 @@ import numpy as np
 import pytest
 
 import rapidadapt as ra
-
-
-def run(exe, *args, check=True, **kw):
-    proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True, timeout=120, **kw)
-    if check:
-        assert proc.returncode == 0, proc.stderr
-    return proc
+from process import run
 
 
 def read_csv(path):

@@ -12,15 +12,9 @@ from pathlib import Path
 import pytest
 
 import rapidadapt as ra
+from process import run
 
 DATA = Path(__file__).parent / "data"
-
-
-def run(exe, *args, check=True, **kw):
-    proc = subprocess.run([exe, *map(str, args)], capture_output=True, text=True, timeout=300, **kw)
-    if check:
-        assert proc.returncode == 0, proc.stderr
-    return proc
 
 
 def open_checkpoint(path):
