@@ -1,7 +1,7 @@
 # Type information for rapidadapt._core (the pybind11 module). tests/python/test_stubs.py checks
 # that every public name of the module is declared here.
 import os
-from typing import Any, Sequence, overload
+from typing import Any, Protocol, Sequence, overload
 import numpy as np
 import numpy.typing as npt
 
@@ -81,6 +81,14 @@ class EvidenceStore:
     def offers(self) -> int: ...
     @property
     def rule(self) -> KeepingRule: ...
+
+class LearnerLike(Protocol):
+    """What a Python learner gives ControlLoop (design.md §4.10): behaviors, observe, posterior, act."""
+    @property
+    def behaviors(self) -> int: ...
+    def observe(self, states: Any, b: int) -> Any: ...
+    def posterior(self, states: Any) -> Any: ...
+    def act(self, states: Any) -> int: ...
 
 class Learner:
     """The learner contract (design.md §4.10): base of PreferenceLearner, PolicyLearner and StateLearner."""
@@ -457,7 +465,7 @@ def behavior_from_name(name: str) -> int: ...
 # --- control loop (ControlLoop, scenarios, runs) ---
 
 class ControlLoop:
-    def __init__(self, world: World, learner: PolicyLearner | PreferenceLearner, teacher: Teacher,
+    def __init__(self, world: World, learner: Learner | LearnerLike, teacher: Teacher,
                  rate_hz: float = 20.0, *, pacing: str = "virtual", overrun: str = "skip",
                  log_capacity: int = 4096, spin_us: float = 200.0) -> None: ...
     def run(self, seconds: float, progress: bool | None = None) -> dict[str, npt.NDArray[Any]]: ...
