@@ -36,7 +36,11 @@ def test_every_public_method_has_a_stub():
         names = {m.name for m in cls.body if isinstance(m, ast.FunctionDef)}
         return names | {m.target.id for m in cls.body if isinstance(m, ast.AnnAssign) and isinstance(m.target, ast.Name)}
 
-    classes = {n.name: members(n) for n in tree.body if isinstance(n, ast.ClassDef)}
+    def typing_only(cls: ast.ClassDef) -> bool:  # a Protocol describes duck types; _core has no such class
+        return any(isinstance(base, ast.Name) and base.id == "Protocol" for base in cls.bases)
+
+    classes = {n.name: members(n) for n in tree.body if isinstance(n, ast.ClassDef) and not typing_only(n)}
+    assert "LearnerLike" not in classes and not hasattr(_core, "LearnerLike")
     for name, methods in classes.items():
         cls = getattr(_core, name)
         public = {m for m in vars(cls) if not m.startswith("_")}
