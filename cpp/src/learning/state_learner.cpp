@@ -251,7 +251,7 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
     if (recalled >= 0) {
       const int routes = note_recall(k, recalled, predicted != b);
       // Where the answer was wrong, the hint asks for a recall (checked in declare_change);
-      // agreement alone only merges a mode that never disagrees with the current one.
+      // agreement alone only merges a mode that is the same policy as the current one.
       if ((routes & 1) || ((routes & 2) && same_policy(current_, recalled, config_.merge_states))) declare_change(recalled);
     }
   }
@@ -365,10 +365,10 @@ void StateLearner::declare_change(int hinted) {
   const int left = current_;
   if (target >= 0) {
     ++recall_count_;
-    // A mode that never disagrees with the recalled one where both hold a label was this old
-    // policy all along (a change declared too early, before the old policy was recognised):
-    // fold what it learned into the old mode where that has nothing, free it, and keep the mode
-    // before it as the previous one. Swapping the stores moves their buffers: nothing allocates.
+    // A mode that is the same policy as the recalled one was this old policy all along (a change
+    // declared too early, before the old policy was recognised): fold what it learned into the
+    // old mode, free it, and keep the mode before it as the previous one. Swapping the stores
+    // moves their buffers: nothing allocates.
     if (same_policy(left, target, 1)) {
       for (int s = 0; s < used_; ++s) {  // the newer data win where the two disagree
         const std::size_t from = at(s, left), to = at(s, target);

@@ -17,18 +17,27 @@
 //  1. The behavior store over B takes b (the thesis' P(B), for the log).
 //  2. The learner's answer before the datum is computed (as posterior(s)); if it is not b, the
 //     datum is a *surprise* and is kept in a ring of the last `change_window` observations.
-//  3. Contradiction: the current mode's store of s holds >= 2 data and its label is not b. A
+//  3. Contradiction: the current mode's store of s holds a datum and its label is not b. A
 //     deterministic policy never contradicts itself in a state, so this is evidence that the user
 //     changed the policy. When `change_states` distinct states were contradicted within the last
 //     `change_window` observations, a change is declared (4).
-//     Recall: the current mode has no label at s, the answer was wrong, and another mode holds
-//     exactly b at s. When one mode did so at `recall_states` distinct states within the window, a
-//     change is declared (4): the user went back to a policy taught before.
-//  4. Change: every other mode in use is scored on the surprises in the ring (+1 where its label at
-//     the surprise's state is the demonstrated behavior, -1 where it is another); the best mode
-//     with a positive score becomes current (a recall; ties: the more recently active). If none
-//     scores above 0, an unused mode, else the least recently active one (cleared), becomes the
-//     current mode: a new policy. The mode left becomes the *previous* mode. The rings are cleared.
+//     Recall hint: the current mode has no label at s and another mode m holds exactly b there
+//     (the most recently active such m; not the mode a change left within the last window, whose
+//     contradiction is the newer evidence). When m collected `recall_states` hints at distinct
+//     states within the window where the answer was wrong, or `recall_states` hints of any kind
+//     while m and the current mode are the same policy (below), a change to m is proposed (4).
+//  4. Change: every other mode in use is scored on the surprises in the ring that the current mode
+//     still does not explain (+1 where its label at the surprise's state is the demonstrated
+//     behavior, -1 where it is another). A proposed m is taken if it is the same policy as the
+//     current mode, or else if it scores best with at least `recall_states`; a contradiction takes
+//     the best mode scoring above 0 (ties: the more recently active). Taking a mode in use is a
+//     recall. If the mode left is the same policy as the recalled one (it was made too early),
+//     its labelled cells are moved into the recalled mode (the newer data win), it is freed, and
+//     the previous mode stays; otherwise the mode left becomes the *previous* mode. If no mode
+//     qualifies, an unused mode, else the least recently active other one (cleared), becomes
+//     current: a new policy. The rings are cleared.
+//     Same policy (modes a, b): at least `merge_states` shared labelled states (1 when folding
+//     after a recall), at most one in ten of them disagreeing.
 //  5. The current mode's store of s takes b, judged by the keeping rule; its label is updated.
 //
 // posterior(s):
@@ -70,7 +79,7 @@ struct StateLearnerConfig {
   int change_window = 200;   // ... within this many observations (200 = 10 s at 20 Hz), >= 1
   int modes = 4;             // policies remembered at once, in [1, 64]
   int recall_states = 2;     // distinct states where another mode was right and the answer wrong, >= 1
-  int merge_states = 8;      // states two modes must share, all agreeing, to be taken as one policy, >= 1
+  int merge_states = 8;      // labelled states two modes must share (<= 1 in 10 disagreeing) to be one policy, >= 1
   void validate() const;     // throws std::invalid_argument naming the field
 };
 
