@@ -22,6 +22,14 @@ constexpr int kMaxModes = 64;
 // Expert scores forget with this factor per first visit (about the last 10 count).
 constexpr double kScoreDecay = 0.9;
 
+// The index of the largest of v[0..m), the lowest on ties (act()'s rule).
+int argmax(const double* v, int m) {
+  int best = 0;
+  for (int j = 1; j < m; ++j)
+    if (v[j] > v[best]) best = j;
+  return best;
+}
+
 std::vector<int> checked_states(std::vector<int> states) {
   if (states.empty()) throw std::invalid_argument("sensor_states is empty: the state learner needs at least one sensor");
   long double product = 1;
@@ -222,9 +230,7 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
   // The answer the robot would have given, and the experts' (scored on the mode's first visits).
   int nearest = -1, mapped = -1;
   answer(states, slot, belief_.data(), nearest, mapped);
-  int predicted = 0;
-  for (int j = 1; j < behaviors(); ++j)
-    if (belief_[j] > belief_[predicted]) predicted = j;
+  const int predicted = argmax(belief_.data(), behaviors());
   const std::size_t cell = at(slot, current_);
   const int before = labels_[cell];
   if (before < 0 && nearest >= 0 && mapped >= 0) {
@@ -463,12 +469,6 @@ int StateLearner::answer(const int* states, int slot, double* out, int& nearest,
     }
     if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
   }
-  const auto argmax = [m](const Eigen::VectorXd& v) {
-    int j = 0;
-    for (int b = 1; b < m; ++b)
-      if (v[b] > v[j]) j = b;
-    return j;
-  };
   if (best == kNone) {  // the current mode knows nothing yet: the previous mode's answer
     if (prev >= 0 && slot >= 0 && labels_[at(slot, prev)] >= 0) {
       store_belief(at(slot, prev), out);
@@ -484,14 +484,14 @@ int StateLearner::answer(const int* states, int slot, double* out, int& nearest,
   }
   const double total = votes_.sum();
   for (int b = 0; b < m; ++b) out[b] = (1.0 + votes_[b]) / (m + total);
-  nearest = argmax(votes_);
+  nearest = argmax(votes_.data(), m);
   if (best_prev == kNone) return kNearest;
-  const int a = slot >= 0 && labels_[at(slot, prev)] >= 0 ? labels_[at(slot, prev)] : argmax(votes_prev_);
+  const int a = slot >= 0 && labels_[at(slot, prev)] >= 0 ? labels_[at(slot, prev)] : argmax(votes_prev_.data(), m);
   const double row = map_.row(a).sum();
   double z = 0.0;
   for (int b = 0; b < m; ++b) z += scratch_[b] = out[b] * (1.0 + map_(a, b)) / (m + row);
   scratch_ /= z;
-  mapped = argmax(scratch_);
+  mapped = argmax(scratch_.data(), m);
   const double* score = &scores_[2 * static_cast<std::size_t>(current_)];
   if (score[1] > score[0]) {
     for (int b = 0; b < m; ++b) out[b] = scratch_[b];
@@ -518,10 +518,7 @@ double StateLearner::confidence(const int* states, const double* belief) const {
 
 int StateLearner::act(const int* states) const {
   posterior(states, belief_.data());
-  int best = 0;
-  for (int b = 1; b < behaviors(); ++b)
-    if (belief_[b] > belief_[best]) best = b;
-  return best;
+  return argmax(belief_.data(), behaviors());
 }
 
 int StateLearner::fresh_states() const {
