@@ -3,8 +3,9 @@
 One demonstration stream, recorded from a policy_dynamic run (seed 1: 180 s of teaching, 3600
 ticks over the 8 sensors' 3 levels), is given to a fresh learner of each kind. Timed in C++ (one
 batch call, no Python per tick): observe + posterior per tick (observe_batch), and posterior
-alone (posterior_batch, the robot's own choice). The ratio is StateLearner / PolicyLearner, in
-the same run; plus the full control tick (world + learner + teacher + log, ControlLoop in C++) of
+alone (posterior_batch, the robot's own choice), for the state learner as the policy scenarios
+configure it (the vdm distance and the mirror) and with the library's default levels distance. The
+ratio is StateLearner / PolicyLearner, in the same run, blocks interleaved; plus the full control tick (world + learner + teacher + log, ControlLoop in C++) of
 policy_dynamic with either learner."""
 from __future__ import annotations
 
@@ -32,8 +33,16 @@ def stream(seconds: float) -> tuple[np.ndarray, np.ndarray]:
             np.ascontiguousarray(np.asarray(log["demonstrated"], dtype=np.int32)[taught]))
 
 
+SCENARIO = "StateLearner (scenario: vdm + mirror)"
+LEVELS = "StateLearner (levels)"
+
+
 def learners():
-    return {"StateLearner": lambda: ra.StateLearner(3, [3] * 8),
+    own = load_spec("policy_dynamic")["learner"]
+    scenario = ra.StateLearnerConfig(change_states=own["change_states"], distance=own["distance"], mirror=own["mirror"])
+    return {SCENARIO: lambda: ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(), scenario),
+            LEVELS: lambda: ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(),
+                                            ra.StateLearnerConfig(change_states=own["change_states"])),
             "PolicyLearner": lambda: ra.PolicyLearner(3, [3] * 8)}
 
 
@@ -52,7 +61,10 @@ def time_learner(make, states, b, what: str) -> float:
 def full_tick_us(kind: str, seconds: float) -> float:
     spec = load_spec("policy_dynamic")
     spec["duration_s"] = seconds
-    spec["learner"] = {"kind": kind, "behaviors": 3, "rule": spec["learner"]["rule"]}
+    if kind == "levels":
+        spec["learner"].update(distance="levels", mirror=[])
+    elif kind == "policy":
+        spec["learner"] = {"kind": kind, "behaviors": 3, "rule": spec["learner"]["rule"]}
     loop = ra.Scenario.from_json(json.dumps(spec)).loop
     ticks = int(round(seconds * 20))
     start = time.perf_counter()
@@ -66,18 +78,26 @@ def main() -> None:
     states, b = stream(seconds)
     rows = []
     for what, label in (("observe", "observe + posterior per tick"), ("posterior", "posterior per tick")):
-        samples = {name: [time_learner(make, states, b, what) for _ in range(blocks)] for name, make in learners().items()}
-        r = ratio(median(samples["StateLearner"]), median(samples["PolicyLearner"]))
+        makers = learners()
+        samples: dict[str, list[float]] = {name: [] for name in makers}
+        for _ in range(blocks):  # interleaved, so that a slow moment of the machine hits every learner
+            for name, make in makers.items():
+                samples[name].append(time_learner(make, states, b, what))
+        r = ratio(median(samples[SCENARIO]), median(samples["PolicyLearner"]))
         for name, values in samples.items():
+            note = ""
+            if name != "PolicyLearner":
+                note = f"{name.split(' (')[0]} / PolicyLearner = {ratio(median(values), median(samples['PolicyLearner'])):.2f} in this run"
             rows.append(row(f"policy learner cost, {label} (policy_dynamic stream, {len(b)} ticks)", name, "ns", values,
-                            ratio_to_ours=r if name == "PolicyLearner" else None,
-                            note=f"StateLearner / PolicyLearner = {r:.2f} in this run" if name == "StateLearner" else ""))
-    full = {kind: [full_tick_us(kind, seconds / 3) for _ in range(blocks)] for kind in ("state", "policy")}
-    r = ratio(median(full["state"]), median(full["policy"]))
+                            ratio_to_ours=r if name == "PolicyLearner" else None, note=note))
+    kinds = {"state": SCENARIO, "levels": LEVELS, "policy": "PolicyLearner"}
+    full: dict[str, list[float]] = {kind: [] for kind in kinds}
+    for _ in range(blocks):
+        for kind in kinds:
+            full[kind].append(full_tick_us(kind, seconds / 3))
     for kind, values in full.items():
-        rows.append(row("full control tick, policy_dynamic (world + learner + teacher + log)",
-                        "StateLearner" if kind == "state" else "PolicyLearner", "us", values,
-                        note=f"StateLearner / PolicyLearner = {r:.2f} in this run" if kind == "state" else ""))
+        note = "" if kind == "policy" else f"StateLearner / PolicyLearner = {ratio(median(values), median(full['policy'])):.2f} in this run"
+        rows.append(row("full control tick, policy_dynamic (world + learner + teacher + log)", kinds[kind], "us", values, note=note))
     write_rows(rows, args.json)
 
 

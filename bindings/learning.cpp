@@ -455,14 +455,24 @@ void bind_state_learner(py::module_& m) {
                                  "(distinct contradicted states that declare a policy change) within change_window "
                                  "observations, modes (policies remembered at once) and recall_states (distinct states "
                                  "where another mode was right and the answer wrong that switch back to it) and merge_states "
-                                 "(states two modes must share, all agreeing, to be taken as one policy).")
-      .def(py::init([](int capacity, int change_states, int change_window, int modes, int recall_states, int merge_states) {
+                                 "(states two modes must share, all agreeing, to be taken as one policy). The generalizer's nearest expert: "
+                                 "distance ('levels': sum of |s_i - s'_i|; 'vdm': the value difference metric of the mode's own "
+                                 "labels, so sensors that do not tell the behaviors apart add nothing), temperature (0: only the "
+                                 "nearest states vote; t > 0: every labelled state votes exp(-t (d - d_min))) and mirror (empty: "
+                                 "none; else mirror[b] is behavior b seen in a left-right mirror, e.g. [0, 2, 1] for forward, "
+                                 "left, right, and every labelled state also votes mirrored: sensors reversed, label mirrored).")
+      .def(py::init([](int capacity, int change_states, int change_window, int modes, int recall_states, int merge_states,
+                       const std::string& distance, double temperature, std::vector<int> mirror) {
              StateLearnerConfig c{capacity, change_states, change_window, modes, recall_states, merge_states};
+             c.distance = distance_from_name(distance);
+             c.temperature = temperature;
+             c.mirror = std::move(mirror);
              c.validate();
              return c;
            }),
            py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200, py::arg("modes") = 4,
-           py::arg("recall_states") = 2, py::arg("merge_states") = 8)
+           py::arg("recall_states") = 2, py::arg("merge_states") = 8, py::arg("distance") = "levels", py::arg("temperature") = 0.0,
+           py::arg("mirror") = std::vector<int>{})
       .def_readonly("capacity", &StateLearnerConfig::capacity, "States held at most.")
       .def_readonly("change_states", &StateLearnerConfig::change_states,
                     "Distinct contradicted states that declare a policy change.")
@@ -472,20 +482,33 @@ void bind_state_learner(py::module_& m) {
                     "Distinct states where another mode was right that switch back to it.")
       .def_readonly("merge_states", &StateLearnerConfig::merge_states,
                     "States two modes must share, all agreeing, to be taken as one policy.")
+      .def_property_readonly("distance", [](const StateLearnerConfig& c) { return std::string(distance_name(c.distance)); },
+                             "The nearest expert's distance: 'levels' or 'vdm'.")
+      .def_readonly("temperature", &StateLearnerConfig::temperature,
+                    "Vote weight exp(-temperature (d - d_min)); 0: only the nearest states vote.")
+      .def_readonly("mirror", &StateLearnerConfig::mirror, "Behavior b in a left-right mirror is mirror[b]; empty: no mirror.")
       .def(py::pickle([](const StateLearnerConfig& c) {
                         return py::make_tuple(c.capacity, c.change_states, c.change_window, c.modes, c.recall_states,
-                                              c.merge_states);
+                                              c.merge_states, std::string(distance_name(c.distance)), c.temperature, c.mirror);
                       },
                       [](const py::tuple& t) {
+                        if (t.size() != 6 && t.size() != 9) throw py::value_error("StateLearnerConfig pickle: 6 or 9 fields expected");
                         StateLearnerConfig c{t[0].cast<int>(), t[1].cast<int>(), t[2].cast<int>(), t[3].cast<int>(),
                                              t[4].cast<int>(), t[5].cast<int>()};
+                        if (t.size() == 9) {
+                          c.distance = distance_from_name(t[6].cast<std::string>());
+                          c.temperature = t[7].cast<double>();
+                          c.mirror = t[8].cast<std::vector<int>>();
+                        }
                         c.validate();
                         return c;
                       }))
       .def("__repr__", [](const StateLearnerConfig& c) {
         return "StateLearnerConfig(capacity=" + std::to_string(c.capacity) + ", change_states=" + std::to_string(c.change_states) +
                ", change_window=" + std::to_string(c.change_window) + ", modes=" + std::to_string(c.modes) +
-               ", recall_states=" + std::to_string(c.recall_states) + ", merge_states=" + std::to_string(c.merge_states) + ")";
+               ", recall_states=" + std::to_string(c.recall_states) + ", merge_states=" + std::to_string(c.merge_states) +
+               ", distance='" + distance_name(c.distance) + "', temperature=" + py::repr(py::float_(c.temperature)).cast<std::string>() +
+               ", mirror=" + py::repr(py::cast(c.mirror)).cast<std::string>() + ")";
       });
 
   auto states_of = [](const StateLearner& l, const py::handle& states) {

@@ -47,6 +47,25 @@ def nearest(mirror: bool) -> Callable[[np.ndarray, np.ndarray], Predictor]:
     return fit
 
 
+def vdm(mirror: bool) -> Callable[[np.ndarray, np.ndarray], Predictor]:
+    """Nearest by the value difference metric of the labels (design.md §4.11), as the scenarios'
+    learner: images counted in the metric, not voting at a query that is its own mirror image."""
+    def fit(states: np.ndarray, labels: np.ndarray) -> Predictor:
+        counted_s, counted_l = with_mirror(states, labels) if mirror else (states, labels)
+        levels = int(max(states.max(), 2)) + 1
+        p = np.ones((states.shape[1], levels, 3))
+        for i in range(states.shape[1]):
+            np.add.at(p[i], (counted_s[:, i], counted_l), 1.0)
+        p /= p.sum(axis=2, keepdims=True)
+
+        def predict(s: np.ndarray) -> int:
+            vs, vl = (counted_s, counted_l) if mirror and not np.array_equal(s, s[::-1]) else (states, labels)
+            d = np.abs(p[np.arange(len(s)), s][None, :, :] - p[np.arange(len(s))[None, :], vs]).sum(axis=(1, 2))
+            return int(np.argmax(np.bincount(vl[d <= d.min() + 1e-9], minlength=3)))
+        return predict
+    return fit
+
+
 def tree(mirror: bool) -> Callable[[np.ndarray, np.ndarray], Predictor]:
     def fit(states: np.ndarray, labels: np.ndarray) -> Predictor:
         if mirror:
@@ -56,7 +75,8 @@ def tree(mirror: bool) -> Callable[[np.ndarray, np.ndarray], Predictor]:
     return fit
 
 
-GENERALIZERS = {"nearest": nearest(False), "nearest+mirror": nearest(True), "tree": tree(False), "tree+mirror": tree(True)}
+GENERALIZERS = {"nearest": nearest(False), "nearest+mirror": nearest(True), "vdm": vdm(False), "vdm+mirror": vdm(True),
+                "tree": tree(False), "tree+mirror": tree(True)}
 
 
 def main() -> None:

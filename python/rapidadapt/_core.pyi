@@ -256,9 +256,15 @@ class StateLearnerConfig:
     contradicted states that declare a policy change) within change_window observations, modes (policies
     remembered at once) and recall_states (distinct states where another mode was right and the answer
     wrong that switch back to it) and merge_states (states two modes must share, all agreeing, to be taken
-    as one policy)."""
+    as one policy). The generalizer's nearest expert: distance ('levels': sum of |s_i - s'_i|; 'vdm': the
+    value difference metric of the mode's own labels, so sensors that do not tell the behaviors apart add
+    nothing), temperature (0: only the nearest states vote; t > 0: every labelled state votes exp(-t (d -
+    d_min))) and mirror (empty: none; else mirror[b] is behavior b seen in a left-right mirror, e.g. [0, 2,
+    1] for forward, left, right, and every labelled state also votes mirrored: sensors reversed, label
+    mirrored)."""
     def __init__(self, capacity: int = 1024, change_states: int = 2, change_window: int = 200, modes: int = 4,
-                 recall_states: int = 2, merge_states: int = 8) -> None: ...
+                 recall_states: int = 2, merge_states: int = 8, distance: str = "levels", temperature: float = 0.0,
+                 mirror: Sequence[int] = ()) -> None: ...
     @property
     def capacity(self) -> int:
         """States held at most."""
@@ -277,6 +283,15 @@ class StateLearnerConfig:
     @property
     def merge_states(self) -> int:
         """States two modes must share, all agreeing, to be taken as one policy."""
+    @property
+    def distance(self) -> str:
+        """The nearest expert's distance: 'levels' or 'vdm'."""
+    @property
+    def temperature(self) -> float:
+        """Vote weight exp(-temperature (d - d_min)); 0: only the nearest states vote."""
+    @property
+    def mirror(self) -> list[int]:
+        """Behavior b in a left-right mirror is mirror[b]; empty: no mirror."""
 
 class StateLearner(Learner):
     """The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence store per

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import rapidadapt as ra
+from rapidadapt.experiments.runs import load_spec
 from model_files import open_checkpoint, seal
 from process import run
 
@@ -89,8 +90,13 @@ def test_a_format_1_checkpoint_resumes_exactly(run_exe, tmp_path, fixture, scena
     """Checkpoints written before run-length columns (format 1, one character per tick) still load;
     the resumed run equals one that never stopped, its new checkpoint byte for byte too."""
     assert "format" not in open_checkpoint(DATA / fixture)[1]
-    straight = run(run_exe, scenario, "--duration", duration, "--json", "--checkpoint", tmp_path / "straight.ckpt")
-    resumed = run(run_exe, scenario, "--duration", duration, "--json", "--resume", DATA / fixture,
+    spec = load_spec(scenario)
+    if spec["learner"]["kind"] == "state":  # format 1 predates the generalizer's options: the defaults then
+        spec["learner"].update(distance="levels", mirror=[], temperature=0.0)
+    (tmp_path / "scenario.json").write_text(json.dumps(spec))
+    scenario_file = tmp_path / "scenario.json"
+    straight = run(run_exe, scenario_file, "--duration", duration, "--json", "--checkpoint", tmp_path / "straight.ckpt")
+    resumed = run(run_exe, scenario_file, "--duration", duration, "--json", "--resume", DATA / fixture,
                   "--checkpoint", tmp_path / "resumed.ckpt")
     assert summary_without_timing(resumed.stdout) == summary_without_timing(straight.stdout)
     if scenario == "preference_corridor":

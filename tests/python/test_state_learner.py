@@ -43,26 +43,49 @@ def test_state_learner_holds_a_mixed_policy_and_adapts_back():
         ra.StateLearnerConfig(capacity=0)
 
 
-def _brute_force_posterior(l, s, states, m=3):
+def _nearest_votes(s, labels, m, distance, mirror, temperature):
+    """The nearest expert's votes for s from one mode's labels {state: behavior}, by enumeration."""
+    n = len(s)
+    images = [(t[::-1], mirror[b]) for t, b in labels.items()] if mirror else []
+    counted = list(labels.items()) + images  # the value difference metric counts the images too
+    if distance == "vdm":
+        def prob(i, v):  # P(b | sensor i at v), one pseudo-count per behavior
+            c = [1.0 + sum(1 for t, b in counted if t[i] == v and b == j) for j in range(m)]
+            return [x / sum(c) for x in c]
+
+        def dist(a, t):
+            return sum(sum(abs(x - y) for x, y in zip(prob(i, a[i]), prob(i, t[i]))) for i in range(n))
+    else:
+        def dist(a, t):
+            return sum(abs(x - y) for x, y in zip(a, t))
+    symmetric = tuple(s) == tuple(s[::-1])
+    voters = list(labels.items()) + ([] if symmetric else images)  # a symmetric query: no images
+    best = min(dist(s, t) for t, _ in voters)
+
+    def weight(d):
+        if d - best <= 1e-9:
+            return 1.0
+        return math.exp(-temperature * (d - best)) if temperature > 0 else 0.0
+    return [sum(weight(dist(s, t)) for t, b in voters if b == j) for j in range(m)]
+
+
+def _brute_force_posterior(l, s, states, m=3, distance="levels", mirror=(), temperature=0.0):
     """Bel(B | s) of design.md §4.11 from the labels alone, by enumerating every state."""
     cur, prev = l.mode, l.previous_mode
     own = l.label(s)
     if own >= 0:
         return None  # the store answers (checked elsewhere)
-    dist = lambda a, b: sum(abs(x - y) for x, y in zip(a, b))  # noqa: E731
     lab_c = {t: l.label(t, cur) for t in states if l.label(t, cur) >= 0}
     lab_p = {t: l.label(t, prev) for t in states if prev >= 0 and l.label(t, prev) >= 0}
     if not lab_c:
         return "previous" if lab_p else "uniform"
-    best = min(dist(s, t) for t in lab_c)
-    votes = [sum(1 for t, b in lab_c.items() if dist(s, t) == best and b == j) for j in range(m)]
+    votes = _nearest_votes(tuple(s), lab_c, m, distance, mirror, temperature)
     nn = [(1 + v) / (m + sum(votes)) for v in votes]
     if not lab_p:
         return nn, None
     a = lab_p.get(tuple(s))
     if a is None:
-        bp = min(dist(s, t) for t in lab_p)
-        vp = [sum(1 for t, b in lab_p.items() if dist(s, t) == bp and b == j) for j in range(m)]
+        vp = _nearest_votes(tuple(s), lab_p, m, distance, mirror, temperature)
         a = max(range(m), key=lambda j: (vp[j], -j))
     row = [sum(1 for t in states if lab_p.get(t) == a and lab_c.get(t) == j) for j in range(m)]
     mapped = [nn[j] * (1 + row[j]) / (m + sum(row)) for j in range(m)]
@@ -70,8 +93,15 @@ def _brute_force_posterior(l, s, states, m=3):
     return nn, [x / z for x in mapped]
 
 
+GENERALIZERS = {"levels": {}, "vdm": dict(distance="vdm"), "vdm+mirror": dict(distance="vdm", mirror=[0, 2, 1]),
+                "levels+mirror+temperature": dict(mirror=[0, 2, 1], temperature=1.5),
+                "vdm+temperature": dict(distance="vdm", temperature=4.0)}
+
+
+@pytest.mark.parametrize("generalizer", list(GENERALIZERS))
 @pytest.mark.parametrize("case", ["unrelated", "shifted"])
-def test_generalizer_matches_a_brute_force_enumeration(case):
+def test_generalizer_matches_a_brute_force_enumeration(case, generalizer):
+    options = GENERALIZERS[generalizer]
     rng = np.random.default_rng(7)
     states = [(a, b, c) for a in range(3) for b in range(3) for c in range(3)]
     if case == "unrelated":  # the nearest expert answers
@@ -82,7 +112,7 @@ def test_generalizer_matches_a_brute_force_enumeration(case):
         f = lambda s: sum(s) % 3  # noqa: E731
         g = lambda s: (sum(s) + 1) % 3  # noqa: E731
         old, new = list(range(len(states))) * 3, list(range(20))
-    l = ra.StateLearner(3, [3, 3, 3])
+    l = ra.StateLearner(3, [3, 3, 3], ra.SignificanceConfig(), ra.StateLearnerConfig(**options))
     for t in old:
         l.observe(states[t], f(states[t]))
     for t in new:
@@ -90,7 +120,7 @@ def test_generalizer_matches_a_brute_force_enumeration(case):
     assert l.mode == 1 and l.previous_mode == 0
     checked = {1: 0, 2: 0}
     for s in states:
-        ref = _brute_force_posterior(l, s, states)
+        ref = _brute_force_posterior(l, s, states, **options)
         if ref is None:
             continue
         nn, mapped = ref
@@ -100,9 +130,56 @@ def test_generalizer_matches_a_brute_force_enumeration(case):
         want = mapped if src == 2 else nn
         assert src in (1, 2) and np.allclose(got, want, rtol=0, atol=1e-12), (s, src, got, want)
         e = l.experts(s)
-        assert e == (int(np.argmax(nn)), int(np.argmax(mapped)))
+        for got_choice, bel in zip(e, (nn, mapped)):
+            top = sorted(bel)
+            if top[-1] - top[-2] > 1e-12:  # soft votes summed in another order may break an exact tie otherwise
+                assert got_choice == int(np.argmax(bel)), (s, nn, mapped, got)
         checked[src] += 1
     assert checked[1 if case == "unrelated" else 2] >= 5
+
+
+def test_generalizer_options_do_what_they_say():
+    cfg = lambda **kw: ra.StateLearnerConfig(**kw)  # noqa: E731
+    # Sensor 1 is noise, sensor 0 decides: the value difference metric learns to ignore sensor 1.
+    for name, want in (("levels", 0), ("vdm", 2)):
+        l = ra.StateLearner(3, [3, 3], ra.SignificanceConfig(), cfg(distance=name))
+        for s0, b in ((0, 2), (2, 0)):  # sensor 0 decides, every value of sensor 1 with each
+            for s1 in range(3):
+                l.observe((s0, s1), b)
+        l.observe((1, 0), 2)
+        # (1, 2): by levels (0, 2) and (2, 2) tie at 1, one vote each (behavior 0 wins the tie); by vdm
+        # sensor 1 hardly tells the behaviors apart, so (1, 0) (sensor 0 alike) is the nearest: 2.
+        assert l.act((1, 2)) == want, name
+    # The mirror: a state taught on one side answers mirrored on the other, but not where the query
+    # is its own mirror image (there only the user's own data tell how the tie is broken).
+    l = ra.StateLearner(3, [3, 3], ra.SignificanceConfig(), cfg(mirror=[0, 2, 1]))
+    l.observe((0, 2), 2)  # near on the left: turn right
+    assert l.act((2, 0)) == 1 and l.source((2, 0)) == 1  # near on the right: turn left, from the image
+    l.observe((1, 2), 2)
+    assert l.act((1, 1)) == 2  # symmetric: (1, 2) votes right; its image (2, 1) does not vote
+    plain = ra.StateLearner(3, [3, 3])
+    plain.observe((0, 2), 2)
+    assert plain.act((2, 0)) == 2  # without the mirror the one labelled state answers: right
+    # Temperature: every labelled state votes exp(-t (d - d_min)).
+    l = ra.StateLearner(3, [5], ra.SignificanceConfig(), cfg(temperature=2.0))
+    l.observe((0,), 1)
+    l.observe((3,), 2)
+    w = math.exp(-2.0 * (2 - 1))  # (1,) is 1 from (0,) and 2 from (3,)
+    assert np.allclose(l.posterior((1,)), [1 / (4 + w), 2 / (4 + w), (1 + w) / (4 + w)], rtol=0, atol=1e-15)
+    c = cfg(distance="vdm", temperature=0.5, mirror=[0, 2, 1])
+    assert (c.distance, c.temperature, c.mirror) == ("vdm", 0.5, [0, 2, 1])
+    back = pickle.loads(pickle.dumps(c))
+    assert (back.distance, back.temperature, back.mirror) == ("vdm", 0.5, [0, 2, 1])
+    assert "distance='vdm'" in repr(c)
+    for bad, match in ((dict(distance="cosine"), "'levels', 'vdm'"), (dict(temperature=-1.0), r"\[0, 1e6\]"),
+                       (dict(temperature=float("nan")), r"\[0, 1e6\]"), (dict(mirror=[0, 2, 2]), "own inverse"),
+                       (dict(mirror=[1, 2, 0]), "own inverse")):
+        with pytest.raises(ValueError, match=match):
+            cfg(**bad)
+    with pytest.raises(ValueError, match="one per behavior"):
+        ra.StateLearner(3, [3, 3], ra.SignificanceConfig(), cfg(mirror=[1, 0]))
+    with pytest.raises(ValueError, match="mirror image"):
+        ra.StateLearner(3, [3, 2], ra.SignificanceConfig(), cfg(mirror=[0, 2, 1]))
 
 
 def test_checkpoint_round_trip(tmp_path):

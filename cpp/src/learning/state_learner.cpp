@@ -1,6 +1,7 @@
 #include "rapidadapt/learning/state_learner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
@@ -71,12 +72,42 @@ void StateLearnerConfig::validate() const {
                                 " must be <= 67108864");
   if (recall_states < 1) throw std::invalid_argument("StateLearner recall_states = " + std::to_string(recall_states) + " must be >= 1");
   if (merge_states < 1) throw std::invalid_argument("StateLearner merge_states = " + std::to_string(merge_states) + " must be >= 1");
+  if (distance != StateDistance::levels && distance != StateDistance::vdm)
+    throw std::invalid_argument("StateLearner distance = " + std::to_string(static_cast<int>(distance)) + " is unknown: allowed are levels, vdm");
+  if (!(temperature >= 0.0 && temperature <= 1e6))
+    throw std::invalid_argument("StateLearner temperature = " + std::to_string(temperature) + " must be in [0, 1e6]");
+  for (std::size_t b = 0; b < mirror.size(); ++b) {
+    const int to = mirror[b];
+    if (to < 0 || to >= static_cast<int>(mirror.size()) || mirror[static_cast<std::size_t>(to)] != static_cast<int>(b))
+      throw std::invalid_argument("StateLearner mirror[" + std::to_string(b) + "] = " + std::to_string(to) +
+                                  ": mirror must be a permutation of the behaviors 0..m-1 that is its own inverse "
+                                  "(e.g. forward, left, right -> [0, 2, 1]), or empty for none");
+  }
+}
+
+const char* distance_name(StateDistance d) { return d == StateDistance::vdm ? "vdm" : "levels"; }
+
+StateDistance distance_from_name(const std::string& name) {
+  if (name == "levels") return StateDistance::levels;
+  if (name == "vdm") return StateDistance::vdm;
+  throw std::invalid_argument("state learner distance '" + name + "' is unknown: allowed are 'levels', 'vdm'");
 }
 
 StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule rule, StateLearnerConfig config)
     : sensor_states_(checked_states(std::move(sensor_states))), config_(config), prior_store_(m, rule), prior_(m) {
   config_.validate();
   const std::size_t n = sensor_states_.size();
+  if (!config_.mirror.empty()) {
+    if (static_cast<int>(config_.mirror.size()) != m)
+      throw std::invalid_argument("StateLearner mirror has " + std::to_string(config_.mirror.size()) + " entries: it needs one per behavior (" +
+                                  std::to_string(m) + "), or none");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (sensor_states_[i] != sensor_states_[n - 1 - i])
+        throw std::invalid_argument("StateLearner mirror: sensor " + std::to_string(i) + " has " + std::to_string(sensor_states_[i]) +
+                                    " states and its mirror image, sensor " + std::to_string(n - 1 - i) + ", has " +
+                                    std::to_string(sensor_states_[n - 1 - i]) + ": a mirrored state needs both alike");
+    }
+  }
   radix_.assign(n, 1);
   for (std::size_t i = n - 1; i-- > 0;) radix_[i] = radix_[i + 1] * sensor_states_[i + 1];
   const auto cap = static_cast<std::size_t>(config_.capacity);
@@ -115,6 +146,15 @@ StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule ru
   scratch_ = Eigen::VectorXd::Zero(m);
   map_ = Eigen::MatrixXd::Zero(m, m);
   belief_ = Eigen::VectorXd::Zero(m);
+  state_offset_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) state_offset_[i + 1] = state_offset_[i] + sensor_states_[i];
+  const auto levels = static_cast<std::size_t>(state_offset_[n]);
+  for (int q = 0; q < 2; ++q) {
+    level_counts_[q].assign(config_.distance == StateDistance::vdm ? levels * static_cast<std::size_t>(m) : 0, 0.0);
+    level_distance_[q].assign(levels, 0.0);
+    slot_distance_[q].assign(cap, 0.0);
+    mirror_distance_[q].assign(config_.mirror.empty() ? 0 : cap, 0.0);
+  }
   verdict_.sensors.resize(n);
   estimate_distribution(prior_store_.counts(), estimator_of(rule), prior_);
 }
@@ -453,6 +493,84 @@ void StateLearner::store_belief(std::size_t cell, double* out) const {
   estimate_distribution(stores_[cell].counts(), estimator_of(rule()), o);
 }
 
+double StateLearner::nearest_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const {
+  const std::size_t n = sensor_states_.size();
+  const int m = behaviors();
+  const std::vector<int>& mirror = config_.mirror;
+  const bool mirrored = !mirror.empty();
+  double* dist = level_distance_[q].data();  // dist[offset_i + v]: sensor i at v against the query's s_i
+  if (config_.distance == StateDistance::vdm) {
+    // Label counts per (sensor, state, behavior) of the mode's labelled states (and their mirror images).
+    double* counts = level_counts_[q].data();
+    std::fill(level_counts_[q].begin(), level_counts_[q].end(), 0.0);
+    for (int s = 0; s < used_; ++s) {
+      const int l = labels_[at(s, mode)];
+      if (l < 0) continue;
+      const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
+      for (std::size_t i = 0; i < n; ++i) counts[static_cast<std::size_t>(state_offset_[i] + st[i]) * m + l] += 1.0;
+      if (mirrored) {
+        for (std::size_t i = 0; i < n; ++i) counts[static_cast<std::size_t>(state_offset_[i] + st[n - 1 - i]) * m + mirror[l]] += 1.0;
+      }
+    }
+    // P(b | sensor i at v) with one pseudo-count per behavior, against the query's level.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* at_query = &counts[static_cast<std::size_t>(state_offset_[i] + states[i]) * m];
+      double total_query = m;
+      for (int b = 0; b < m; ++b) total_query += at_query[b];
+      for (int v = 0; v < sensor_states_[i]; ++v) {
+        const double* row = &counts[static_cast<std::size_t>(state_offset_[i] + v) * m];
+        double total = m;
+        for (int b = 0; b < m; ++b) total += row[b];
+        double d = 0.0;
+        for (int b = 0; b < m; ++b) d += std::abs((1.0 + at_query[b]) / total_query - (1.0 + row[b]) / total);
+        dist[state_offset_[i] + v] = d;
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      for (int v = 0; v < sensor_states_[i]; ++v) dist[state_offset_[i] + v] = std::abs(v - states[i]);
+  }
+  // Every labelled state's distance (and its mirror image's), and the nearest. A query that is its own
+  // mirror image (s_i = s_{n-1-i}) is as far from a state as from that state's mirror image, so there
+  // the images would only add a vote for the mirrored behavior to every vote: they cannot tell how the
+  // user breaks the tie of a symmetric situation (avoid: "balanced, keep right"), only the user's
+  // own data can. They do not vote there.
+  bool symmetric = mirrored;
+  for (std::size_t i = 0; symmetric && i < n / 2; ++i) symmetric = states[i] == states[n - 1 - i];
+  const bool images = mirrored && !symmetric;
+  double best = std::numeric_limits<double>::infinity();
+  double* slot_d = slot_distance_[q].data();
+  double* mirror_d = images ? mirror_distance_[q].data() : nullptr;
+  for (int s = 0; s < used_; ++s) {
+    if (labels_[at(s, mode)] < 0) continue;
+    const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
+    double d = 0.0;
+    for (std::size_t i = 0; i < n; ++i) d += dist[state_offset_[i] + st[i]];
+    slot_d[s] = d;
+    best = std::min(best, d);
+    if (images) {
+      double dm = 0.0;
+      for (std::size_t i = 0; i < n; ++i) dm += dist[state_offset_[i] + st[n - 1 - i]];
+      mirror_d[s] = dm;
+      best = std::min(best, dm);
+    }
+  }
+  votes.setZero();
+  if (best == std::numeric_limits<double>::infinity()) return best;
+  // Votes: the nearest one each (temperature 0), else exp(-temperature (d - best)). Distances within
+  // 1e-9 of the nearest count as the nearest (VDM sums are not exact); weights below e^-30 are dropped.
+  const double t = config_.temperature;
+  const double reach = t > 0.0 ? 30.0 / t : 1e-9;
+  auto weight = [&](double d) { return d - best <= 1e-9 ? 1.0 : (t > 0.0 ? std::exp(-t * (d - best)) : 0.0); };
+  for (int s = 0; s < used_; ++s) {
+    const int l = labels_[at(s, mode)];
+    if (l < 0) continue;
+    if (slot_d[s] - best <= reach) votes[l] += weight(slot_d[s]);
+    if (images && mirror_d[s] - best <= reach) votes[mirror[l]] += weight(mirror_d[s]);
+  }
+  return best;
+}
+
 int StateLearner::answer(const int* states, int slot, double* out, int& nearest, int& mapped) const {
   nearest = mapped = -1;
   const int m = behaviors();
@@ -460,31 +578,17 @@ int StateLearner::answer(const int* states, int slot, double* out, int& nearest,
     store_belief(at(slot, current_), out);
     return kOwn;
   }
-  // One pass over the slots: the current mode's nearest labelled states, the previous mode's, and
-  // the map from previous to current labels.
-  const std::size_t n = sensor_states_.size();
   const int prev = previous_;
-  constexpr int kNone = std::numeric_limits<int>::max();
-  int best = kNone, best_prev = kNone;
-  votes_.setZero();
-  votes_prev_.setZero();
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const double best = nearest_votes(states, current_, 0, votes_);
+  const double best_prev = prev >= 0 ? nearest_votes(states, prev, 1, votes_prev_) : kNone;
+  // The map from previous to current labels: states labelled in both modes.
   map_.setZero();
-  for (int s = 0; s < used_; ++s) {
-    const int lc = labels_[at(s, current_)];
-    const int lp = prev >= 0 ? labels_[at(s, prev)] : -1;
-    if (lc < 0 && lp < 0) continue;
-    const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
-    int d = 0;
-    for (std::size_t i = 0; i < n; ++i) d += std::abs(st[i] - states[i]);
-    if (lc >= 0 && d <= best) {
-      if (d < best) best = d, votes_.setZero();
-      votes_[lc] += 1.0;
+  if (prev >= 0) {
+    for (int s = 0; s < used_; ++s) {
+      const int lc = labels_[at(s, current_)], lp = labels_[at(s, prev)];
+      if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
     }
-    if (lp >= 0 && d <= best_prev) {
-      if (d < best_prev) best_prev = d, votes_prev_.setZero();
-      votes_prev_[lp] += 1.0;
-    }
-    if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
   }
   if (best == kNone) {  // the current mode knows nothing yet: the previous mode's answer
     if (prev >= 0 && slot >= 0 && labels_[at(slot, prev)] >= 0) {
@@ -621,6 +725,9 @@ std::string StateLearner::checkpoint_payload() const {
                         {"modes", config_.modes},
                         {"recall_states", config_.recall_states},
                         {"merge_states", config_.merge_states},
+                        {"distance", distance_name(config_.distance)},
+                        {"temperature", config_.temperature},
+                        {"mirror", config_.mirror},
                         {"prior_store", store_to_json(prior_store_)},
                         {"tick", tick_},
                         {"current", current_},
@@ -641,7 +748,7 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   using nlohmann::json;
   const json j = json::parse(payload);
   check_keys(j, {"behaviors", "sensor_states", "rule", "capacity", "change_states", "change_window", "modes", "recall_states",
-                 "merge_states", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
+                 "merge_states", "distance", "temperature", "mirror", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
                  "recall_count", "ring", "surprises", "hints", "slots"},
              "StateLearner checkpoint");
   const auto bad = [](const std::string& what) { return std::invalid_argument("StateLearner checkpoint: " + what); };
@@ -652,6 +759,10 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   config.modes = strict_value<int>(j.at("modes"), "modes");
   config.recall_states = strict_value<int>(j.at("recall_states"), "recall_states");
   config.merge_states = strict_value<int>(j.at("merge_states"), "merge_states");
+  // Absent in checkpoints written before the generalizer's distance and mirror: today's defaults.
+  if (j.contains("distance")) config.distance = distance_from_name(strict_value<std::string>(j.at("distance"), "distance"));
+  if (j.contains("temperature")) config.temperature = strict_value<double>(j.at("temperature"), "temperature");
+  if (j.contains("mirror")) config.mirror = strict_vector<int>(j.at("mirror"), "mirror");
   StateLearner l(strict_value<int>(j.at("behaviors"), "behaviors"), strict_vector<int>(j.at("sensor_states"), "sensor_states"), rule_from_json(j.at("rule")), config);
   restore_store(l.prior_store_, j.at("prior_store"));
   estimate_distribution(l.prior_store_.counts(), estimator_of(l.rule()), l.prior_);

@@ -45,13 +45,13 @@ const std::map<std::string, const char*>& builtin_texts() {
           "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"]], "duty": [180, 120]},
-          "learner": {"kind": "state", "change_states": 1}})"},
+          "learner": {"kind": "state", "change_states": 1, "distance": "vdm", "mirror": [0, 2, 1]}})"},
       {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 240,
           "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]],
                       "duty": [240, 180]},
-          "learner": {"kind": "state", "change_states": 1}})"},
+          "learner": {"kind": "state", "change_states": 1, "distance": "vdm", "mirror": [0, 2, 1]}})"},
       {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]], "teaches": "junctions"},
@@ -219,14 +219,16 @@ ScenarioSpec parse_spec(const json& j) {
   if (j.contains("teacher")) s.teacher = parse_teacher(j.at("teacher"));
   if (j.contains("learner")) {
     const json& l = j.at("learner");
-    check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window", "modes", "recall_states", "merge_states"}, "learner");
+    check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window", "modes", "recall_states", "merge_states",
+                   "distance", "temperature", "mirror"}, "learner");
     s.learner = strict_field(l, "kind", s.learner, "learner");
     if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
       throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
     }
     s.behaviors = strict_field(l, "behaviors", s.behaviors, "learner");
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
-    for (const char* key : {"capacity", "change_states", "change_window", "modes", "recall_states", "merge_states"}) {
+    for (const char* key : {"capacity", "change_states", "change_window", "modes", "recall_states", "merge_states", "distance", "temperature",
+                            "mirror"}) {
       if (l.contains(key) && s.learner != "state") {
         throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
       }
@@ -237,6 +239,9 @@ ScenarioSpec parse_spec(const json& j) {
     s.state.modes = strict_field(l, "modes", s.state.modes, "learner");
     s.state.recall_states = strict_field(l, "recall_states", s.state.recall_states, "learner");
     s.state.merge_states = strict_field(l, "merge_states", s.state.merge_states, "learner");
+    if (l.contains("distance")) s.state.distance = distance_from_name(strict_field(l, "distance", std::string(), "learner"));
+    s.state.temperature = strict_field(l, "temperature", s.state.temperature, "learner");
+    if (l.contains("mirror")) s.state.mirror = strict_vector<int>(l.at("mirror"), "learner.mirror");
     s.state.validate();
   }
   s.start = strict_field(j, "start", s.start, "");
@@ -291,6 +296,9 @@ std::string ScenarioSpec::to_json() const {
     j["learner"]["modes"] = state.modes;
     j["learner"]["recall_states"] = state.recall_states;
     j["learner"]["merge_states"] = state.merge_states;
+    j["learner"]["distance"] = distance_name(state.distance);
+    j["learner"]["temperature"] = state.temperature;
+    j["learner"]["mirror"] = state.mirror;
   }
   if (start != "arena") {
     j["start"] = start;
@@ -415,6 +423,30 @@ Pose random_start(const Arena& arena, std::uint64_t seed, double clearance) {
   throw std::invalid_argument("start 'random': no pose in the arena keeps start_clearance " + std::to_string(clearance) + " m");
 }
 
+namespace {
+
+// learner.mirror says the world is left-right symmetric: sensor i and n-1-i must be mirror images
+// (angle and lateral offset negated, the same forward offset and thresholds), else a mirrored state
+// is not what the robot would see in a mirror.
+void check_mirror_symmetric(const World& world) {
+  const auto& mounts = world.config().sensors.mounts;
+  const std::size_t n = mounts.size();
+  const Discretizer& disc = world.discretizer();
+  for (std::size_t i = 0; i < n; ++i) {
+    const SensorMount &a = mounts[i], &b = mounts[n - 1 - i];
+    const bool same_place = std::abs(a.angle_deg + b.angle_deg) < 1e-9 && std::abs(a.y + b.y) < 1e-9 && std::abs(a.x - b.x) < 1e-9;
+    const bool same_levels = disc.shared() || disc.thresholds(i) == disc.thresholds(n - 1 - i);
+    if (!same_place || !same_levels) {
+      throw std::invalid_argument("learner.mirror needs sensors placed symmetrically about the heading: sensor " + std::to_string(i) +
+                                  " (" + std::to_string(a.angle_deg) + " deg) and sensor " + std::to_string(n - 1 - i) + " (" +
+                                  std::to_string(b.angle_deg) + " deg) are not mirror images" +
+                                  (same_place ? " (their thresholds differ)" : "") + "; leave mirror out for this world");
+    }
+  }
+}
+
+}  // namespace
+
 Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
   check_learner_behaviors(spec_);
   Arena arena = find_arena(spec_.arena);
@@ -436,6 +468,7 @@ Scenario::Scenario(const ScenarioSpec& spec) : spec_(spec) {
     learner_ = std::make_unique<PolicyLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
                                                spec_.rule);
   } else if (spec_.learner == "state") {
+    if (!spec_.state.mirror.empty()) check_mirror_symmetric(*world_);
     learner_ = std::make_unique<StateLearner>(spec_.behaviors, world_->discretizer().cardinalities(world_->sensor_count()),
                                               spec_.rule, spec_.state);
   } else {

@@ -12,6 +12,8 @@
 #include "rapidadapt/loop/checkpoint.hpp"
 #include "rapidadapt/loop/scenario.hpp"
 
+#include <nlohmann/json.hpp>
+
 using namespace rapidadapt;
 
 namespace {
@@ -208,6 +210,51 @@ TEST_CASE("checkpoint payload restores an equal learner") {
   }
   CHECK(r.checkpoint_payload() == l.checkpoint_payload());
   CHECK_THROWS_AS(StateLearner::from_checkpoint_payload("{\"behaviors\": 3}"), std::exception);
+}
+
+TEST_CASE("the generalizer's distance, temperature and mirror survive a checkpoint; older checkpoints load with the defaults") {
+  StateLearnerConfig config;
+  config.distance = StateDistance::vdm;
+  config.temperature = 2.5;
+  config.mirror = {0, 2, 1};
+  StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, config);
+  const auto states = all_states();
+  for (int r = 0; r < 3; ++r)
+    for (std::size_t k = 0; k < states.size(); k += 2) l.observe(states[k].data(), policy_a(states[k]));
+  std::unique_ptr<Learner> back = learner_from_checkpoint(checkpoint_text(l), "test");
+  auto& r = dynamic_cast<StateLearner&>(*back);
+  CHECK(r.config().distance == StateDistance::vdm);
+  CHECK(r.config().temperature == 2.5);
+  CHECK(r.config().mirror == std::vector<int>{0, 2, 1});
+  double a[3], b[3];
+  for (const State& s : states) {  // every untaught state goes through the generalizer
+    l.posterior(s.data(), a);
+    r.posterior(s.data(), b);
+    for (int j = 0; j < 3; ++j) CHECK(a[j] == b[j]);
+  }
+  // A payload of before the generalizer's options: the keys absent, the library defaults.
+  nlohmann::json old = nlohmann::json::parse(l.checkpoint_payload());
+  old.erase("distance");
+  old.erase("temperature");
+  old.erase("mirror");
+  const StateLearner o = StateLearner::from_checkpoint_payload(old.dump());
+  CHECK(o.config().distance == StateDistance::levels);
+  CHECK(o.config().temperature == 0.0);
+  CHECK(o.config().mirror.empty());
+  old["distance"] = "cosine";
+  CHECK_THROWS_WITH_AS(StateLearner::from_checkpoint_payload(old.dump()), doctest::Contains("'levels', 'vdm'"), std::invalid_argument);
+}
+
+TEST_CASE("a mirror needs a world that is its own mirror image") {
+  REQUIRE(find_scenario("policy_dynamic").state.mirror == std::vector<int>{0, 2, 1});
+  ScenarioSpec spec = find_scenario("policy_dynamic_thesis");  // near/far policies: any sensor layout
+  spec.learner = "state";
+  spec.state.mirror = {0, 2, 1};
+  CHECK_NOTHROW(Scenario{spec});
+  spec.world.sensors.mounts[0].angle_deg = 80.0;  // no longer the mirror image of sensor 7 (-90 deg)
+  CHECK_THROWS_WITH_AS(Scenario{spec}, doctest::Contains("not mirror images"), std::invalid_argument);
+  spec.state.mirror.clear();
+  CHECK_NOTHROW(Scenario{spec});
 }
 
 TEST_CASE("bad input is rejected without a change") {

@@ -43,8 +43,13 @@
 // posterior(s):
 //  - the current mode has a label at s: its store answers (the keeping rule's estimator);
 //  - else, if the current mode has labels anywhere, the generalizer. Two experts:
-//      nearest: the current mode's labelled states at the smallest distance sum_i |s_i - s'_i| vote,
-//               Bel_nn = (1 + votes_b) / (m + all votes);
+//      nearest: the current mode's labelled states at the smallest distance d vote (one vote each;
+//               with temperature t > 0 every labelled state votes exp(-t (d - d_min))),
+//               Bel_nn = (1 + votes_b) / (m + all votes). d is config.distance: levels, sum_i |s_i - s'_i|,
+//               or vdm, the value difference metric of the mode's labels (a sensor whose levels go with
+//               the same behaviors adds nothing). With config.mirror every labelled state also votes
+//               as its mirror image (sensors reversed, label mirrored), except at a query that is its
+//               own mirror image;
 //      mapped:  the previous mode's label a at s (its own, else its nearest states' vote) and the
 //               map C[a][b] = number of states labelled a in the previous mode and b in the current
 //               one: Bel_map ∝ Bel_nn(b) * (1 + C[a][b]) / (m + sum_b' C[a][b']). It learns how the
@@ -73,6 +78,10 @@
 
 namespace rapidadapt {
 
+enum class StateDistance : int { levels = 0, vdm = 1 };
+const char* distance_name(StateDistance d);
+StateDistance distance_from_name(const std::string& name);  // throws, naming the allowed
+
 struct StateLearnerConfig {
   int capacity = 1024;       // states held at most, in [1, 2^24]
   int change_states = 2;     // distinct contradicted states that declare a change, >= 1
@@ -80,6 +89,21 @@ struct StateLearnerConfig {
   int modes = 4;             // policies remembered at once, in [1, 64]
   int recall_states = 2;     // distinct states where another mode was right and the answer wrong, >= 1
   int merge_states = 8;      // labelled states two modes must share (<= 1 in 10 disagreeing) to be one policy, >= 1
+  // The nearest expert's distance between states (design.md §4.11, "Generalizer"):
+  //   levels: sum_i |s_i - s'_i|, every sensor and every step alike;
+  //   vdm:    the value difference metric of the mode's own labels, sum_i sum_b |P(b | s_i) - P(b | s'_i)|
+  //           with P(b | sensor i at level v) = (1 + labelled states with s_i = v and label b) / (m + those
+  //           with s_i = v): a sensor that does not tell the behaviors apart adds nothing.
+  StateDistance distance = StateDistance::levels;
+  // Vote weight of a labelled state at distance d from s: exp(-temperature (d - d_min)), with d_min the
+  // nearest's; 0 (the default): only the nearest states vote, one vote each. In [0, 1e6].
+  double temperature = 0.0;
+  // Left-right symmetry, empty: none. mirror[b] is behavior b seen in a mirror (e.g. forward, left,
+  // right -> {0, 2, 1}); sensor i is sensor n-1-i in the mirror (the thesis' sensors are placed
+  // symmetrically about the heading). With it, every labelled state also votes mirrored (sensors
+  // reversed, label mirror[label]) in the generalizer; the mode's own stores are not touched.
+  // A permutation of 0..m-1 that is its own inverse; sensor i and n-1-i need the same state count.
+  std::vector<int> mirror;
   void validate() const;     // throws std::invalid_argument naming the field
 };
 
@@ -147,6 +171,9 @@ class StateLearner final : public Learner {
   int compute_label(std::size_t cell) const;
   // posterior(s) with the slot of s (or -1); also the two experts' argmax (-1: not available).
   int answer(const int* states, int slot, double* out, int& nearest, int& mapped) const;
+  // The nearest expert of mode `mode` for s into votes (m entries), with scratch set q (0: current,
+  // 1: previous); returns the nearest labelled state's distance (infinity: the mode has no label).
+  double nearest_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const;
   void note_surprise(std::int64_t key, int b);
   bool note_contradiction(std::int64_t key);
   int note_recall(std::int64_t key, int mode, bool surprise);  // bit 0: surprise route, bit 1: agreement
@@ -199,6 +226,12 @@ class StateLearner final : public Learner {
   double stored_ = 0.0;
   mutable Eigen::VectorXd votes_, votes_prev_, scratch_;  // generalizer scratch
   mutable Eigen::MatrixXd map_;                           // m x m: previous label -> current label
+  // Generalizer scratch, sized at construction: per sensor i its states start at state_offset_[i]
+  // (the sum of the earlier sensors' state counts). For the current mode [0] and the previous [1]:
+  // label counts per (sensor state, behavior), the distance of every sensor state to the query's,
+  // and every slot's distance (plain, mirrored).
+  std::vector<int> state_offset_;
+  mutable std::vector<double> level_counts_[2], level_distance_[2], slot_distance_[2], mirror_distance_[2];
   mutable Eigen::VectorXd belief_;                        // scratch for act() and observe()
   LearnerVerdict verdict_;
 };

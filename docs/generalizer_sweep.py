@@ -1,0 +1,111 @@
+"""The state learner's generalizer options in policy_dynamic: chosen on seeds other than the
+reported ones (design.md §4.11, "Choosing the generalizer").
+
+The policy scenarios' generalizer (distance "vdm", the left-right mirror, temperature 0) was chosen
+on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt reproduce policy-dynamic`). This script
+reruns both: for every variant, the figures of issue 12 over the seeds, median [min, max]. A run
+is a few seconds; both seed sets, six variants, about three minutes on two cores.
+
+    python docs/generalizer_sweep.py                        # prints both tables
+    python docs/generalizer_sweep.py --write docs/generalizer-sweep.md
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from rapidadapt.experiments import policy as P
+
+VARIANTS = {
+    "levels (round 2)": {"distance": "levels", "mirror": [], "temperature": 0.0},
+    "vdm": {"distance": "vdm", "mirror": [], "temperature": 0.0},
+    "levels + mirror": {"distance": "levels", "mirror": [0, 2, 1], "temperature": 0.0},
+    "vdm + mirror (scenario)": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 0.0},
+    "vdm + mirror, t = 2": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 2.0},
+    "vdm + mirror, t = 8": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 8.0},
+}
+BASE, CHOSEN = "levels (round 2)", "vdm + mirror (scenario)"
+CHOICE_SEEDS, REPORTED_SEEDS = tuple(range(6, 16)), (1, 2, 3, 4, 5)
+
+
+def measure(seeds: tuple[int, ...]) -> dict[str, dict[str, Any]]:
+    """Per variant: per-seed adaptation times of both switches, the worst last third, autonomy."""
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, options in VARIANTS.items():
+            r = P.experiment("policy_dynamic", Path(tmp), seeds=seeds, learners=("state",), plots=False,
+                             state_options=options)
+            s = r["learners"]["state"]["summary"]
+            first, back = (p["adaptation_s"]["per_seed"] for p in s["periods"][1:])
+            out[name] = {"first": first, "back": back,
+                         "worst": min(min(p["last_third_agreement"]["per_seed"]) for p in s["periods"]),
+                         "autonomy": s["autonomy"]["agreement"]["per_seed"]}
+    return out
+
+
+def table(seeds: tuple[int, ...], rows: dict[str, dict[str, Any]]) -> str:
+    lines = [f"policy_dynamic, state learner, seeds {seeds[0]}..{seeds[-1]} ({len(seeds)}): median [min, max]", "",
+             "| generalizer | switch 1 adapts | switch 2 (back to avoid) | last third, worst seed | autonomy |",
+             "|---|---|---|---|---|"]
+    for name, f in rows.items():
+        adapted = sum(math.isfinite(v) for v in f["first"])
+        lines.append(f"| {name} | {adapted}/{len(f['first'])} | {P.fmt_range(f['back'], ' s')} | {P.pct_down(f['worst'])} | "
+                     f"{P.fmt_range(f['autonomy'], pct=True)} |")
+    return "\n".join(lines)
+
+
+def summary(choice: dict[str, dict[str, Any]], reported: dict[str, dict[str, Any]]) -> str:
+    """The paragraph above the tables, every figure read from them."""
+    med = statistics.median
+    adapted = {n: sum(math.isfinite(v) for v in f["first"]) for n, f in choice.items()}
+    pct = lambda v: f"{100 * med(v):.0f} %"  # noqa: E731
+    secs = lambda v: "never" if not math.isfinite(med(v)) else f"{med(v):.0f} s"  # noqa: E731
+    best_adapted = max(adapted.values())
+    hot = [n for n in VARIANTS if "t = " in n]
+    hot_better = [n for n in hot if med(choice[n]["autonomy"]) > med(choice[CHOSEN]["autonomy"])
+                  and med(choice[n]["back"]) < med(choice[CHOSEN]["back"])]
+    c, b = choice[CHOSEN], choice[BASE]
+    text = (f"On the {len(CHOICE_SEEDS)} seeds it was chosen on, `{CHOSEN}` adapts to switch 1 on {adapted[CHOSEN]} of them "
+            f"({'the most of any variant' if adapted[CHOSEN] == best_adapted else f'the best variant: {best_adapted}'}; "
+            f"`{BASE}`: {adapted[BASE]}), takes the switch back to avoid from {secs(b['back'])} to {secs(c['back'])} and the "
+            f"autonomous minute from {pct(b['autonomy'])} to {pct(c['autonomy'])} (medians). ")
+    text += ("A temperature does no better on both counts there, so the scenarios keep 0. " if not hot_better else
+             f"{', '.join(hot_better)} did better on both counts there. ")
+    rc, rb = reported[CHOSEN], reported[BASE]
+    text += (f"On the {len(REPORTED_SEEDS)} reported seeds it adapts to switch 1 on "
+             f"{sum(math.isfinite(v) for v in rc['first'])} (`{BASE}`: {sum(math.isfinite(v) for v in rb['first'])}), "
+             f"the switch back takes {secs(rc['back'])} (`{BASE}`: {secs(rb['back'])}) and the autonomous minute agrees "
+             f"{pct(rc['autonomy'])}, from {100 * min(rc['autonomy']):.0f} % to {100 * max(rc['autonomy']):.0f} % "
+             f"(`{BASE}`: {pct(rb['autonomy'])}). Which seed meets a state it stays in, answering wrong on every tick, "
+             f"changes from variant to variant (design.md §10), so five seeds rank the variants poorly; hence the choice on ten others.")
+    return text
+
+
+HEADER = """# The state learner's generalizer: the choice and its check
+
+Written by `python docs/generalizer_sweep.py --write docs/generalizer-sweep.md`; do not edit. Every
+row is `policy_dynamic` with the state learner, the thesis' θ = 1e-6 and u = 0.5 and the scenario's
+other settings; only the nearest expert's options change (design.md §4.11). `levels (round 2)` is
+the learner before them (on seeds 1–5, the figures round 2 reported).
+"""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", type=Path, help="write the markdown page there instead of printing the tables")
+    args = ap.parse_args()
+    choice, reported = measure(CHOICE_SEEDS), measure(REPORTED_SEEDS)
+    body = f"{table(CHOICE_SEEDS, choice)}\n\n{table(REPORTED_SEEDS, reported)}\n"
+    if args.write:
+        args.write.write_text(f"{HEADER}\n{summary(choice, reported)}\n\n{body}")
+        print(f"wrote {args.write}")
+    else:
+        print(body)
+
+
+if __name__ == "__main__":
+    main()
