@@ -176,39 +176,40 @@ class PowerLadder {
   double pick_[kBits][2];
 };
 
-// The same with every square held as m * 2^e: for kMaxPlainTotal < alpha_0 <= kMaxIntegerTotal,
-// where x^(2^i) would underflow. Slower (the renormalisation is a dependency chain).
-class ScaledPowerLadder {
+// The same for kMaxPlainTotal < alpha_0 <= kMaxIntegerTotal, where x^(2^i) would leave the double
+// range. x = f 2^e with f in [sqrt(1/2), sqrt(2)): then f^n for n <= kMaxIntegerTotal lies within
+// 2^+-512, so every square and partial product of f is a plain double, and x^n = f^n 2^(e n).
+// Scaling by a power of two commutes with rounding inside the normal range, so each f^n has the
+// significand of the ladder of m * 2^e pairs this replaced (the same squares, multiplied in the
+// same order), at a third of its instructions: no renormalisation, no exponent per square.
+class BalancedPowerLadder {
  public:
-  ScaledPowerLadder(double x, int levels) : levels_(levels) {
+  explicit BalancedPowerLadder(double x) {
     Scaled s = split(x);
-    for (int i = 0; i < levels_; ++i) {
-      pick_[i][1] = s;
-      Scaled sq = split(s.m * s.m);
-      sq.e += 2 * s.e;
-      s = sq;
+    if (s.m > 1.4142135623730951) {
+      s.m *= 0.5;
+      s.e += 1;
+    }
+    exponent_ = s.e;
+    double f = s.m;
+    for (int i = 0; i < kLadderLevels; ++i) {
+      pick_[i][0] = 1.0;
+      pick_[i][1] = f;
+      f *= f;
     }
   }
-  Scaled operator()(unsigned n) const {
-    Scaled r;  // the mantissa product stays below 2^levels: no overflow
-    for (int i = 0; i < levels_; ++i) {
-      const Scaled& p = pick_[i][(n >> i) & 1u];
-      r.m *= p.m;
-      r.e += p.e;
-    }
+  // f^n, the squares multiplied in increasing order (a factor 1 where a bit is 0: exact).
+  double mantissa(unsigned n) const {
+    double r = 1.0;
+    for (int i = 0; i < kLadderLevels; ++i) r *= pick_[i][(n >> i) & 1u];
     return r;
   }
+  int exponent(unsigned n) const { return exponent_ * static_cast<int>(n); }
 
  private:
-  int levels_;
-  Scaled pick_[kLadderLevels][2];
+  int exponent_ = 0;
+  double pick_[kLadderLevels][2];
 };
-
-int bit_width(unsigned n) {
-  int w = 0;
-  for (; n != 0; n >>= 1) ++w;
-  return w;
-}
 
 // True when every alpha is an integer and their sum is at most kMaxIntegerTotal.
 bool small_integer_alphas(const ConstVectorRef& alpha, int& total) {
@@ -355,23 +356,25 @@ void change_by_plain_factorials(const ConstVectorRef& alpha, int total, int j, d
 
 void change_by_scaled_factorials(const ConstVectorRef& alpha, int total, int j, double u, VectorRef out) {
   const Factorials& f = factorials();
-  const int levels = bit_width(static_cast<unsigned>(total));
-  const ScaledPowerLadder x_power(1.0 - u, levels), u_power(u, levels);
+  const BalancedPowerLadder x_power(1.0 - u), u_power(u);
   const Scaled& top = f.value[total - 1];
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-    const int a = static_cast<int>(alpha[k]), b = total - a;
-    const Scaled px = x_power(static_cast<unsigned>(a)), pu = u_power(static_cast<unsigned>(b));
-    const bool observed = k == j;
-    const Scaled& da = f.inverse[observed ? a : a - 1];
-    const Scaled& db = f.inverse[observed ? b - 1 : b];
-    const int e = px.e + pu.e + top.e + da.e + db.e;
+    const unsigned a = static_cast<unsigned>(alpha[k]), b = static_cast<unsigned>(total) - a;
+    // k == j is unpredictable (j is the offered datum): selected by arithmetic, not by a branch.
+    const unsigned other = k != j;
+    const Scaled& da = f.inverse[a - other];
+    const Scaled& db = f.inverse[b - 1 + other];
+    // |log2| of the power product is at most (a + b) / 2 <= 512 and every mantissa is in [1, 2):
+    // the product is a normal double, split once more into m * 2^e.
+    const Scaled product =
+        split(((x_power.mantissa(a) * u_power.mantissa(b)) * top.m) * (da.m * db.m));
+    const int e = product.e + x_power.exponent(a) + u_power.exponent(b) + top.e + da.e + db.e;
     if (e < kSmallestExponent) {
-      out[k] = log_path_change(a, b, observed, u);
+      out[k] = log_path_change(a, b, other == 0, u);
       continue;
     }
-    // Every mantissa is >= 1 and the change is below 1, so e <= 0 and 2^e is a normal double.
-    const double magnitude = ((px.m * pu.m) * top.m) * (da.m * db.m) * power_of_two(e);
-    out[k] = observed ? magnitude : -magnitude;
+    // The change is below 1, so e <= 0 and 2^e is a normal double; the sign is exact.
+    out[k] = (product.m * power_of_two(e)) * (1.0 - 2.0 * other);
   }
 }
 
