@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -189,4 +190,101 @@ TEST_CASE("the vector path declines what lies outside its domain, and the log pa
   const Big want = reference_change(alpha, 0, 1e-280, 0);  // about u^(1/2): 1e-140
   CHECK(static_cast<double>(abs((Big(small_u[0]) - want) / want)) < 1e-12);
   CHECK(std::fabs(small_u[1]) < 1e-290);  // about u^(5/2): far below the double range
+}
+
+TEST_CASE("integer alpha with 170 < alpha_0 <= 1024: the exact path is within 1e-12 of a 50-digit reference") {
+  // design.md §4.2 path 2: every factor as m * 2^e, the powers from a ladder of f = x 2^-e in
+  // [sqrt(1/2), sqrt(2)). The grid reaches both ends of the range (171 and 1024) and the changes
+  // near 2^-1000, where the path hands over to the log path.
+  std::mt19937_64 rng(1024);
+  const double us[] = {0.5, 0.3, 0.1, 0.02, 1.0 / 3};
+  std::vector<Eigen::VectorXd> cases;
+  for (const auto& fixed : {std::vector<double>{1000, 1, 1}, {1020, 2, 2}, {990, 1, 1}, {1, 1023},
+                            {512, 512}, {169, 1, 1}, {100, 50, 21}, {600, 400, 24}}) {
+    cases.push_back(Eigen::Map<const Eigen::VectorXd>(fixed.data(), static_cast<Eigen::Index>(fixed.size())));
+  }
+  for (int trial = 0; trial < 300; ++trial) {
+    const int m = 2 + trial % 5;
+    const int total = 171 + static_cast<int>(rng() % 854);
+    Eigen::VectorXd alpha = Eigen::VectorXd::Ones(m);
+    for (int left = total - m; left > 0; --left) alpha[static_cast<Eigen::Index>(rng() % static_cast<unsigned>(m))] += 1.0;
+    cases.push_back(alpha);
+  }
+  double worst = 0.0;
+  int checked = 0;
+  for (size_t t = 0; t < cases.size(); ++t) {
+    const Eigen::VectorXd& alpha = cases[t];
+    const int j = static_cast<int>(t % static_cast<size_t>(alpha.size()));
+    const double u = us[t % 5];
+    const Eigen::VectorXd change = confidence_change(alpha, j, u);
+    for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+      CAPTURE(t);
+      CAPTURE(k);
+      const Big want = reference_change(alpha, j, u, static_cast<int>(k));
+      if (abs(want) < Big(1e-300)) {
+        CHECK(std::fabs(change[k]) < 1e-290);
+        continue;
+      }
+      const double err = static_cast<double>(abs((Big(change[k]) - want) / want));
+      worst = std::max(worst, err);
+      CHECK(err < 1e-12);
+      ++checked;
+    }
+  }
+  MESSAGE("exact path, 170 < alpha_0 <= 1024: worst relative error " << worst);
+  CHECK(checked > 800);
+}
+
+TEST_CASE("the same alpha gives the same change, to 1e-12, whichever path computes it") {
+  // Integer alpha take an exact path (alpha_0 <= 1024) or the vector path; the vector path
+  // (both copies) accepts them too, so each can be checked against the other on the same alpha,
+  // on both sides of alpha_0 = 170 and 1024.
+  std::mt19937_64 rng(170);
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int m = 2 + trial % 4;
+    const int total = std::vector<int>{20, 170, 171, 600, 1024}[trial % 5];
+    Eigen::VectorXd alpha = Eigen::VectorXd::Ones(m);
+    for (int left = total - m; left > 0; --left) alpha[static_cast<Eigen::Index>(rng() % static_cast<unsigned>(m))] += 1.0;
+    const int j = static_cast<int>(rng() % static_cast<unsigned>(m));
+    const double u = std::vector<double>{0.5, 0.3, 0.05}[trial % 3];
+    const Eigen::VectorXd exact = confidence_change(alpha, j, u);
+    for (const auto isa : {detail::VectorIsa::baseline, detail::VectorIsa::avx2}) {
+      const ForcedIsa forced(isa);
+      if (!forced.ok) continue;
+      Eigen::VectorXd vector(m);
+      REQUIRE(detail::confidence_change_vector(alpha.data(), m, j, u, vector.data()));
+      for (int k = 0; k < m; ++k) {
+        CAPTURE(trial);
+        CAPTURE(k);
+        if (std::fabs(exact[k]) < 1e-290) continue;  // the log path's, and below the double range's digits
+        CHECK(rel(vector[k], exact[k]) < 1e-12);
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared > 1000);
+}
+
+TEST_CASE("permuting the other components permutes their changes and leaves the observed one") {
+  // One alpha per evaluation path: exact plain (alpha_0 <= 170), exact scaled (<= 1024), and the
+  // vector path (non-integer; integer with alpha_0 > 1024).
+  const auto close = [](double got, double want) { return got == want || rel(got, want) < 1e-13; };  // 0 = 0
+  const std::vector<Eigen::Vector4d> alphas = {{7, 3, 12, 1}, {300, 41, 2, 500}, {7.25, 30.5, 1.75, 900.5},
+                                               {20000, 3, 55555, 1234}};
+  for (const auto& alpha : alphas) {
+    for (const double u : {0.5, 0.2}) {
+      const Eigen::VectorXd change = confidence_change(alpha, 1, u);
+      const int others[3] = {0, 2, 3};
+      std::array<int, 3> order = {0, 1, 2};
+      do {  // every permutation of the components k != j = 1
+        Eigen::Vector4d permuted = alpha;
+        for (int i = 0; i < 3; ++i) permuted[others[i]] = alpha[others[order[i]]];
+        const Eigen::VectorXd pc = confidence_change(permuted, 1, u);
+        CAPTURE(alpha.transpose());
+        CHECK(close(pc[1], change[1]));
+        for (int i = 0; i < 3; ++i) CHECK(close(pc[others[i]], change[others[order[i]]]));
+      } while (std::next_permutation(order.begin(), order.end()));
+    }
+  }
 }
