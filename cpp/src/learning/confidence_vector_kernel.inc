@@ -188,6 +188,19 @@ RAPIDADAPT_INLINE V change_lanes(const V& a, const V& delta_a, double delta_c, c
   return select(observed, magnitude, -magnitude);
 }
 
+// Elements 0 .. M - 1 for M < kLanes: delta(c) rides in the last lane.
+template <int M>
+RAPIDADAPT_INLINE bool one_pass(const double* alpha, int j, const Shared& s, const V& lane, double* out) {
+  V a = splat(alpha[0]);  // unused lanes repeat element 0
+  for (int k = 1; k < M; ++k) a[k] = alpha[k];
+  V z = a;
+  z[kLanes - 1] = s.c;
+  const V delta = stirling_remainder(z);
+  const V dc = change_lanes(a, delta, delta[kLanes - 1], lane == splat(j), s);
+  for (int k = 0; k < M; ++k) out[k] = dc[k];
+  return true;
+}
+
 bool change(const double* alpha, int m, int j, double u, double* out) {
   if (!(u >= kMinU)) return false;
   Shared s{};
@@ -206,15 +219,9 @@ bool change(const double* alpha, int m, int j, double u, double* out) {
   s.scale = kInvTwoPi / s.c;
   V lane;  // compared as doubles: SSE2 has no 64-bit integer compare
   for (int i = 0; i < kLanes; ++i) lane[i] = i;
-  if (m < kLanes) {  // one pass; delta(c) rides in the last lane
-    V a = splat(alpha[0]);  // unused lanes repeat element 0
-    for (int k = 1; k < m; ++k) a[k] = alpha[k];
-    V z = a;
-    z[kLanes - 1] = s.c;
-    const V delta = stirling_remainder(z);
-    const V dc = change_lanes(a, delta, delta[kLanes - 1], lane == splat(j), s);
-    for (int k = 0; k < m; ++k) out[k] = dc[k];
-    return true;
+  if constexpr (kLanes == 4) {  // m = 2 or 3 in one pass, m known to the compiler
+    if (m == 3) return one_pass<3>(alpha, j, s, lane, out);
+    if (m == 2) return one_pass<2>(alpha, j, s, lane, out);
   }
   const double delta_c = stirling_remainder(splat(s.c))[0];
   for (int k0 = 0; k0 < m; k0 += kLanes) {
