@@ -344,12 +344,11 @@ void change_by_plain_factorials(const ConstVectorRef& alpha, int total, int j, d
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
     const int a = static_cast<int>(alpha[k]), b = total - a;
     const double powers = x_power(static_cast<unsigned>(a)) * u_power(static_cast<unsigned>(b));
+    const int other = k != j;  // unpredictable: selected by arithmetic, not by a branch
     if (powers < kSmallestPowerProduct) {
-      out[k] = log_path_change(a, b, k == j, u);
-    } else if (k == j) {
-      out[k] = powers * (top * f.plain_inverse[a]) * f.plain_inverse[b - 1];
+      out[k] = log_path_change(a, b, other == 0, u);
     } else {
-      out[k] = -powers * (top * f.plain_inverse[a - 1]) * f.plain_inverse[b];
+      out[k] = powers * (top * f.plain_inverse[a - other]) * f.plain_inverse[b - 1 + other] * (1.0 - 2.0 * other);
     }
   }
 }
