@@ -173,3 +173,45 @@ def test_batch_rows_equal_single_calls():
     for r in range(50):
         np.testing.assert_array_equal(batch[r], ra.confidence_change(alpha[r], int(j[r]), 0.5))
     np.testing.assert_array_equal(ra.confidence(alpha, 0.3)[7], ra.confidence(alpha[7], 0.3))
+
+
+def test_integer_alpha_exact_paths_to_1e12_at_their_limits():
+    """Integer alpha take the exact paths up to alpha_0 = 1024 (design.md §4.2): plain doubles to
+    170, every factor as m * 2^e beyond, the log path where a change falls below 2^-1000. Both
+    sides of each limit, and changes near 2^-1000 (alpha = (1000 .. 1022, 1, 1), u = 1/2), against
+    mpmath."""
+    rng = np.random.default_rng(1024)
+    cases = [([a, 1.0, 1.0], 0, 0.5) for a in range(985, 1023)]
+    cases += [([a, 1.0, 1.0], 1, 0.5) for a in range(985, 1023)]
+    for total in (169, 170, 171, 172, 500, 1023, 1024, 1025, 1100):
+        for _ in range(12):
+            m = int(rng.integers(2, 6))
+            alpha = 1.0 + rng.multinomial(total - m, np.ones(m) / m).astype(float)
+            cases.append((list(alpha), int(rng.integers(m)), float(rng.choice([0.5, 0.3, 0.1, 0.02]))))
+    worst, counted = 0.0, 0
+    for alpha, j, u in cases:
+        errors = relative_errors(np.array(alpha), j, u)
+        worst = max([worst, *errors])
+        counted += len(errors)
+    assert counted > 300
+    assert worst < 1e-12
+
+
+@pytest.mark.parametrize("alpha", [
+    [7.0, 3.0, 12.0, 1.0],             # exact, alpha_0 <= 170
+    [300.0, 41.0, 2.0, 500.0],         # exact, 170 < alpha_0 <= 1024
+    [7.25, 30.5, 1.75, 900.5],         # vector path, non-integer
+    [20000.0, 3.0, 55555.0, 1234.0],   # vector path, integer with alpha_0 > 1024
+])
+def test_permuting_the_other_components_permutes_their_changes(alpha):
+    alpha = np.array(alpha)
+    j = 1
+    others = [0, 2, 3]
+    for u in (0.5, 0.2):
+        change = ra.confidence_change(alpha, j, u)
+        for order in ([2, 0, 3], [3, 2, 0], [0, 3, 2]):
+            permuted = alpha.copy()
+            permuted[others] = alpha[order]
+            got = ra.confidence_change(permuted, j, u)
+            np.testing.assert_allclose(got[j], change[j], rtol=1e-13, atol=0)
+            np.testing.assert_allclose(got[others], change[order], rtol=1e-13, atol=0)
