@@ -79,10 +79,11 @@ double deviance(double k, double mu, double diff) {
 // Fast path for the usual case, alpha = 1 + integer counts with alpha_0 <= kMaxIntegerTotal: then
 // 1 / B(a, b) = (c-1)! / ((a-1)! (b-1)!) exactly, and x^a y^b by binary powering, with no log or
 // exp. Up to alpha_0 = 170 (a bounded store: the common case) plain doubles suffice; beyond, up to
-// 1024, every factor is held as m * 2^e (m in [1, 2)) so that neither 1024! nor 2^-1024 leaves
-// the double range. Each factor is within a few ulps; x = 1 - u is rounded once and the squarings
-// double its error, which costs about 2 a eps: at most ~3e-13 relative at alpha_0 = 1024, inside
-// the 1e-12 the tests demand.
+// 1024, the factorials are held as m * 2^e (m in [1, 2)) and the powers as f^n 2^(e n) with f in
+// [sqrt(1/2), sqrt(2)), so that neither 1024! nor 2^-1024 leaves the double range. Each factor
+// is within a few ulps; x = 1 - u is rounded once and the squarings double its error, which
+// costs about 2 a eps: at most ~3e-13 relative at alpha_0 = 1024, inside the 1e-12 the tests
+// demand.
 constexpr int kMaxIntegerTotal = 1024;
 constexpr int kLadderLevels = 11;  // exponents below 2^11
 static_assert(kMaxIntegerTotal < (1 << kLadderLevels), "the ladder must cover every exponent");
