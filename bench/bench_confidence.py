@@ -169,6 +169,9 @@ ACCURACY_CASES = [  # (alpha, j, u): C_j near 1, so the exact change is far belo
     ((100.0, 50.0, 21.0), 1, 0.3),
     ((600.0, 400.0, 24.0), 0, 0.5),
     ((600.0, 400.0, 25.0), 2, 0.5),
+    # changes near 2^-1000, where the exact path for alpha_0 > 170 hands over to the log path
+    ((985.0, 1.0, 1.0), 1, 0.5),
+    ((992.0, 1.0, 1.0), 2, 0.5),
 ]
 
 
