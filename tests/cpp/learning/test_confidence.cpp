@@ -112,6 +112,27 @@ Big reference_change(const Eigen::VectorXd& alpha, int j, double u, int k) {
   return k == j ? exp(log_term) / a : -exp(log_term) / b;
 }
 
+// Checks every element of confidence_change(alpha, j, u) against the reference: within 1e-12
+// relative, or below 1e-290 where the reference is below 1e-300. Returns the worst relative error
+// and adds the elements compared to `checked`.
+double check_change_against_reference(const Eigen::VectorXd& alpha, int j, double u, int& checked) {
+  const Eigen::VectorXd change = confidence_change(alpha, j, u);
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    CAPTURE(k);
+    const Big want = reference_change(alpha, j, u, static_cast<int>(k));
+    if (abs(want) < Big(1e-300)) {
+      CHECK(std::fabs(change[k]) < 1e-290);
+      continue;
+    }
+    const double err = static_cast<double>(abs((Big(change[k]) - want) / want));
+    worst = std::max(worst, err);
+    CHECK(err < 1e-12);
+    ++checked;
+  }
+  return worst;
+}
+
 // Restores the automatic choice of the vector copy when a test ends, whatever happens.
 struct ForcedIsa {
   explicit ForcedIsa(detail::VectorIsa isa) : ok(detail::force_vector_isa(isa)) {}
@@ -153,22 +174,9 @@ TEST_CASE("non-integer alpha: every evaluation path is within 1e-12 of a 50-digi
     double worst = 0.0;
     for (size_t t = 0; t < cases.size(); ++t) {
       const auto& [alpha, j] = cases[t];
-      const double u = us[t % 5];
-      const Eigen::VectorXd change = confidence_change(alpha, j, u);
-      for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-        const Big want = reference_change(alpha, j, u, static_cast<int>(k));
-        CAPTURE(static_cast<int>(isa));
-        CAPTURE(t);
-        CAPTURE(k);
-        if (abs(want) < Big(1e-300)) {
-          CHECK(std::fabs(change[k]) < 1e-290);
-          continue;
-        }
-        const double err = static_cast<double>(abs((Big(change[k]) - want) / want));
-        worst = std::max(worst, err);
-        CHECK(err < 1e-12);
-        ++checked;
-      }
+      CAPTURE(static_cast<int>(isa));
+      CAPTURE(t);
+      worst = std::max(worst, check_change_against_reference(alpha, j, us[t % 5], checked));
     }
     MESSAGE("vector isa " << static_cast<int>(isa) << ": worst relative error " << worst);
   }
@@ -214,22 +222,9 @@ TEST_CASE("integer alpha with 170 < alpha_0 <= 1024: the exact path is within 1e
   int checked = 0;
   for (size_t t = 0; t < cases.size(); ++t) {
     const Eigen::VectorXd& alpha = cases[t];
+    CAPTURE(t);
     const int j = static_cast<int>(t % static_cast<size_t>(alpha.size()));
-    const double u = us[t % 5];
-    const Eigen::VectorXd change = confidence_change(alpha, j, u);
-    for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-      CAPTURE(t);
-      CAPTURE(k);
-      const Big want = reference_change(alpha, j, u, static_cast<int>(k));
-      if (abs(want) < Big(1e-300)) {
-        CHECK(std::fabs(change[k]) < 1e-290);
-        continue;
-      }
-      const double err = static_cast<double>(abs((Big(change[k]) - want) / want));
-      worst = std::max(worst, err);
-      CHECK(err < 1e-12);
-      ++checked;
-    }
+    worst = std::max(worst, check_change_against_reference(alpha, j, us[t % 5], checked));
   }
   MESSAGE("exact path, 170 < alpha_0 <= 1024: worst relative error " << worst);
   CHECK(checked > 800);
