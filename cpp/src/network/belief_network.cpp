@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <deque>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
@@ -32,7 +33,6 @@ void BeliefNetwork::invalidate_structure() {
   static std::atomic<std::uint64_t> next_id{1};
   structure_ = next_id++;
   compiled_ = false;
-  dirty_ = true;
 }
 
 void BeliefNetwork::bad_index(int var) const {
@@ -73,11 +73,14 @@ int BeliefNetwork::add_variable(const std::string& name, int card) {
   kind_.push_back(kNone);
   state_.push_back(-1);
   soft_.push_back(Eigen::VectorXd::Ones(card));
+  uf_parent_.push_back(size() - 1);
+  uf_size_.push_back(1);
   invalidate_structure();
   return size() - 1;
 }
 
-// Is `to` reachable from `from`? Along child links only (directed), or along any link.
+// Is `to` reachable from `from`? Along child links only (directed), or along any link. Only used to
+// word the error of a rejected edge, so building stays linear.
 bool BeliefNetwork::reachable(int from, int to, bool directed) const {
   std::vector<char> seen(size(), 0);
   std::deque<int> todo{from};
@@ -96,31 +99,41 @@ bool BeliefNetwork::reachable(int from, int to, bool directed) const {
   return false;
 }
 
+// The union-find root of var's set (path halving; the sets are unions by size): the variables of
+// one undirected component share it.
+int BeliefNetwork::find_set(int var) {
+  while (uf_parent_[var] != var) {
+    uf_parent_[var] = uf_parent_[uf_parent_[var]];
+    var = uf_parent_[var];
+  }
+  return var;
+}
+
 // Rejects the edge at once if it would close a loop: a polytree stays a forest when directions
-// are ignored, so parent and child must not be connected yet.
+// are ignored, so parent and child must not be connected yet. In a forest that also rules out
+// every directed cycle; a breadth-first search runs only to say which of the two it would be.
 void BeliefNetwork::add_edge(const std::string& parent, const std::string& child) {
   const int p = index(parent), c = index(child);
   if (p == c) fail("edge '" + parent + "' -> '" + child + "' is a self-loop; a variable cannot be its own parent");
   for (int q : nodes_[c].parents) {
     if (q == p) fail("duplicate edge '" + parent + "' -> '" + child + "'");
   }
-  if (reachable(c, p, true)) {
-    fail("edge '" + parent + "' -> '" + child + "' would close a directed cycle ('" + child +
-         "' is already an ancestor of '" + parent + "'); a belief network must be acyclic");
-  }
-  if (reachable(c, p, false)) {
+  int a = find_set(p), b = find_set(c);
+  if (a == b) {
+    if (reachable(c, p, true)) {
+      fail("edge '" + parent + "' -> '" + child + "' would close a directed cycle ('" + child +
+           "' is already an ancestor of '" + parent + "'); a belief network must be acyclic");
+    }
     fail("edge '" + parent + "' -> '" + child + "' would close an undirected loop ('" + parent +
          "' and '" + child + "' are already connected); message passing needs a polytree (no "
          "loops even when directions are ignored)");
   }
-  Edge e;
-  e.parent = p;
-  e.child = c;
-  edges_.push_back(e);
+  if (uf_size_[a] < uf_size_[b]) std::swap(a, b);
+  uf_parent_[b] = a;
+  uf_size_[a] += uf_size_[b];
+  ++edge_count_;
   nodes_[p].children.push_back(c);
-  nodes_[p].child_edges.push_back(static_cast<int>(edges_.size()) - 1);
   nodes_[c].parents.push_back(p);
-  nodes_[c].parent_edges.push_back(static_cast<int>(edges_.size()) - 1);
   invalidate_structure();
 }
 
@@ -189,11 +202,12 @@ void BeliefNetwork::set_cpt(const std::string& name, const CptMatrix& table) {
     throw;
   }
   if (compiled_) {
-    // Same shape as compiled (check_cpt follows the current parents): refresh the transposed copy.
-    const Slots& s = slots_[var];
+    // Same shape as compiled (check_cpt follows the current parents): refresh both copies.
+    const Slot& s = slots_[pos_[var]];
+    Eigen::Map<CptMatrix>(buf_.data() + s.cpt, s.rows, n.card) = n.cpt;
     Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, n.card, s.rows) = n.cpt.transpose();
+    changed(var);
   }
-  dirty_ = true;
 }
 
 void BeliefNetwork::set_cpt(const std::string& name, const std::vector<int>& shape,
@@ -225,97 +239,147 @@ void BeliefNetwork::compile() {
   build_schedule();
   allocate();
   compiled_ = true;
-  dirty_ = true;
+  // Nothing is current: every position is stale, every component has a fresh epoch.
+  up_ok_.assign(size(), 0);
+  stale_.clear();
+  stale_.reserve(size());
+  for (int x = 0; x < size(); ++x) stale_.push_back(x);
+  for (auto& e : comp_epoch_) e = ++clock_;
+  down_at_.assign(size(), 0);
+  bel_at_.assign(size(), 0);
+  path_.assign(size(), 0);
 }
 
-// Every component is rooted at its lowest-index variable and visited breadth first; the upward
-// pass runs this order backwards, the downward pass forwards.
+// Every component is rooted at its lowest-index variable and visited breadth first; positions
+// follow that order (component after component), so a variable's tree neighbour always has a
+// smaller position and its tree children are adjacent.
 void BeliefNetwork::build_schedule() {
-  slots_.assign(size(), Slots{});
-  order_.clear();
-  roots_.clear();
-  std::vector<char> seen(size(), 0);
-  for (int r = 0; r < size(); ++r) {
-    if (seen[r]) continue;
-    roots_.push_back(r);
-    seen[r] = 1;
-    size_t head = order_.size();
-    order_.push_back(r);
-    while (head < order_.size()) {
-      const int x = order_[head++];
-      slots_[x].root = r;
-      for (const auto* list : {&nodes_[x].parents, &nodes_[x].children}) {
-        for (int y : *list) {
-          if (seen[y]) continue;
-          seen[y] = 1;
-          slots_[y].tree_parent = x;
-          for (size_t i = 0; i < nodes_[y].parents.size(); ++i) {
-            if (nodes_[y].parents[i] == x) slots_[y].up_parent = static_cast<int>(i);
-          }
-          for (size_t j = 0; j < nodes_[y].children.size(); ++j) {
-            if (nodes_[y].children[j] == x) slots_[y].up_child = static_cast<int>(j);
-          }
-          order_.push_back(y);
-        }
+  const int n = size();
+  slots_.assign(n, Slot{});
+  pos_.assign(n, -1);
+  int count = 0, comps = 0;
+  for (int r = 0; r < n; ++r) {
+    if (pos_[r] >= 0) continue;
+    pos_[r] = count;
+    slots_[count].var = r;
+    slots_[count].comp = comps;
+    int head = count++;
+    while (head < count) {
+      const int xp = head++;
+      const int x = slots_[xp].var;
+      const Node& nx = nodes_[x];
+      for (size_t i = 0; i < nx.parents.size(); ++i) {  // x's parent u: x is u's child
+        const int u = nx.parents[i];
+        if (pos_[u] >= 0) continue;
+        Slot& s = slots_[count];
+        s.var = u;
+        s.comp = comps;
+        s.tree = xp;
+        s.up_child = static_cast<int>(std::find(nodes_[u].children.begin(), nodes_[u].children.end(), x) -
+                                      nodes_[u].children.begin());
+        s.down_slot = static_cast<int>(i);
+        pos_[u] = count++;
+      }
+      for (size_t j = 0; j < nx.children.size(); ++j) {  // x's child y: x is y's parent
+        const int y = nx.children[j];
+        if (pos_[y] >= 0) continue;
+        Slot& s = slots_[count];
+        s.var = y;
+        s.comp = comps;
+        s.tree = xp;
+        s.up_parent = static_cast<int>(std::find(nodes_[y].parents.begin(), nodes_[y].parents.end(), x) -
+                                       nodes_[y].parents.begin());
+        s.down_slot = static_cast<int>(j);
+        pos_[y] = count++;
       }
     }
+    ++comps;
   }
-  order_up_parent_.resize(order_.size());
-  order_up_child_.resize(order_.size());
-  for (size_t i = 0; i < order_.size(); ++i) {
-    order_up_parent_[i] = slots_[order_[i]].up_parent;
-    order_up_child_[i] = slots_[order_[i]].up_child;
-  }
-  naive_bayes_ = size() >= 2 && roots_.size() == 1 && nodes_[0].parents.empty() &&
-                 static_cast<int>(nodes_[0].children.size()) == size() - 1;
-  for (int v = 1; naive_bayes_ && v < size(); ++v) naive_bayes_ = nodes_[v].children.empty();
+  comp_epoch_.assign(comps, 0);
+  naive_bayes_ = n >= 2 && comps == 1 && nodes_[0].parents.empty() &&
+                 static_cast<int>(nodes_[0].children.size()) == n - 1;
+  for (int v = 1; naive_bayes_ && v < n; ++v) naive_bayes_ = nodes_[v].children.empty();
 }
 
+// One buffer for every number a query touches, in position order: per variable its evidence,
+// lambda, pi, Bel, row weights, CPT (row-major) and CPT^T, then the two messages of the edge to
+// its tree neighbour (every edge of a polytree is a tree edge: the later end holds it).
 void BeliefNetwork::allocate() {
-  Eigen::Index doubles = 0, ints = 0;
-  for (int v = 0; v < size(); ++v) {
-    Slots& s = slots_[v];
-    const int c = nodes_[v].card;
-    s.rows = static_cast<int>(nodes_[v].cpt.rows());
+  const int n = size();
+  Eigen::Index doubles = 0, ints = 0, links = 0;
+  std::vector<Eigen::Index> edge_pi(n, 0), edge_lambda(n, 0);  // by position of the later end
+  for (int x = 0; x < n; ++x) {
+    Slot& s = slots_[x];
+    const Node& nv = nodes_[s.var];
+    const int c = nv.card;
+    s.card = c;
+    s.parents = static_cast<int>(nv.parents.size());
+    s.children = static_cast<int>(nv.children.size());
+    s.rows = static_cast<int>(nv.cpt.rows());
     s.evidence = doubles; doubles += c;
     s.lambda = doubles; doubles += c;
     s.pi = doubles; doubles += c;
     s.bel = doubles; doubles += c;
     s.row_weight = doubles; doubles += s.rows;
+    s.cpt = doubles; doubles += Eigen::Index(s.rows) * c;
     s.cpt_t = doubles; doubles += Eigen::Index(s.rows) * c;
-    s.row_states = ints; ints += Eigen::Index(s.rows) * nodes_[v].parents.size();
-  }
-  for (Edge& e : edges_) {
-    e.pi_msg = doubles; doubles += nodes_[e.parent].card;
-    e.lambda_msg = doubles; doubles += nodes_[e.parent].card;
+    if (s.tree >= 0) {  // the edge's parent is this variable (up_child) or the tree neighbour
+      const int edge_card = s.up_child >= 0 ? c : slots_[s.tree].card;
+      edge_pi[x] = doubles; doubles += edge_card;
+      edge_lambda[x] = doubles; doubles += edge_card;
+    }
+    s.links = links; links += s.parents + s.children;
+    if (s.parents > 3) { s.row_states = ints; ints += Eigen::Index(s.rows) * s.parents; }
   }
   buf_.assign(doubles, 0.0);
   ints_.assign(ints, 0);
+  links_.assign(links, Link{});
+  for (int x = 0; x < n; ++x) {
+    const Slot& s = slots_[x];
+    const Node& nv = nodes_[s.var];
+    for (int i = 0; i < s.parents; ++i) {  // edge u -> x: held by the later of the two
+      const int u = pos_[nv.parents[i]];
+      const int holder = slots_[u].tree == x ? u : x;
+      links_[s.links + i] = Link{edge_pi[holder], edge_lambda[holder], slots_[u].card};
+    }
+    for (int j = 0; j < s.children; ++j) {  // edge x -> y
+      const int y = pos_[nv.children[j]];
+      const int holder = slots_[y].tree == x ? y : x;
+      links_[s.links + s.parents + j] = Link{edge_pi[holder], edge_lambda[holder], s.card};
+    }
+  }
   scratch_.assign(nodes_.empty() ? 0 : nodes_[0].card, 0.0);
   saved_.assign(2 * nodes_.size(), 0);
   batch_col_.assign(nodes_.size(), 0);
   int max_card = 1;
-  for (const Node& n : nodes_) max_card = std::max(max_card, n.card);
+  for (const Node& nv : nodes_) max_card = std::max(max_card, nv.card);
   ones_.assign(max_card, 1.0);
   nb_col_.assign(nodes_.size(), 0);
-  for (int v = 0; v < size(); ++v) nb_col_[v] = slots_[v].cpt_t;
+  for (int v = 0; v < n; ++v) nb_col_[v] = slots_[pos_[v]].cpt_t;
   batch_card_.assign(nodes_.size(), 0);
-  for (int v = 0; v < size(); ++v) {
-    const Slots& s = slots_[v];
-    const Node& n = nodes_[v];
-    Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, n.card, s.rows) = n.cpt.transpose();
+  for (int x = 0; x < n; ++x) {
+    const Slot& s = slots_[x];
+    const Node& nv = nodes_[s.var];
+    Eigen::Map<CptMatrix>(buf_.data() + s.cpt, s.rows, s.card) = nv.cpt;
+    Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, s.card, s.rows) = nv.cpt.transpose();
     // Row r's parent states, first parent slowest (C order).
-    const int k = static_cast<int>(n.parents.size());
-    for (int r = 0; r < s.rows; ++r) {
+    const int k = s.parents;
+    for (int r = 0; k > 3 && r < s.rows; ++r) {
       int rest = r;
       for (int i = k - 1; i >= 0; --i) {
-        const int cp = nodes_[n.parents[i]].card;
+        const int cp = links_[s.links + i].card;
         ints_[s.row_states + Eigen::Index(r) * k + i] = rest % cp;
         rest /= cp;
       }
     }
-    write_evidence(v);
+    write_evidence(s.var);
   }
+}
+
+void BeliefNetwork::set_fast_path(bool on) {
+  if (on == fast_path_) return;
+  fast_path_ = on;
+  if (compiled_ && naive_bayes_) changed(0);  // the root's belief is recomputed the other way
 }
 
 // --- evidence ----------------------------------------------------------------------------------
@@ -336,16 +400,27 @@ void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::Vector
   soft_[var] = likelihood;
   kind_[var] = kSoft;
   state_[var] = -1;
-  if (compiled_) write_evidence(var);
-  dirty_ = true;
+  if (compiled_) {
+    write_evidence(var);
+    changed(var);
+  }
+}
+
+// Hard evidence (kHard) or none (kNone) without the range checks: the batch's rows.
+void BeliefNetwork::set_state(int var, EvidenceKind kind, int state) {
+  if (kind == kNone) state = -1;
+  if (kind_[var] == kind && state_[var] == state) return;
+  kind_[var] = kind;
+  state_[var] = state;
+  if (compiled_) {
+    write_evidence(var);
+    changed(var);
+  }
 }
 
 void BeliefNetwork::clear_evidence(int var) {
   node(var);
-  kind_[var] = kNone;
-  state_[var] = -1;
-  if (compiled_) write_evidence(var);
-  dirty_ = true;
+  set_state(var, kNone, -1);
 }
 
 void BeliefNetwork::clear_evidence() {

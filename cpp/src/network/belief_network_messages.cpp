@@ -7,6 +7,8 @@
 //   lambda_X(u_i)  = sum_u [u_i fixed] (sum_x P(x | u) lambda(x)) prod_{k != i} pi_X(u_k)
 //                                                                    (to a parent; Eq. 3.3 when k=1)
 // Messages are normalised to sum 1 (any scale is allowed) so nothing underflows on long chains.
+#include <algorithm>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -43,11 +45,12 @@ inline void for_each_row(const int* cards, F&& f) {
 
 // Parent pi messages and cardinalities for the nested loops; skip (if >= 0) reads as ones.
 void BeliefNetwork::nested_parents(int x, int skip, const double** msg, int* cards) const {
-  const Node& n = nodes_[x];
+  const Slot& s = slots_[x];
+  const Link* in = links_.data() + s.links;
   for (int i = 0; i < kNestedParents; ++i) {
-    const bool used = i < static_cast<int>(n.parents.size());
-    cards[i] = used ? nodes_[n.parents[i]].card : 1;
-    msg[i] = (used && i != skip) ? buf_.data() + edges_[n.parent_edges[i]].pi_msg : ones_.data();
+    const bool used = i < s.parents;
+    cards[i] = used ? in[i].card : 1;
+    msg[i] = (used && i != skip) ? buf_.data() + in[i].pi : ones_.data();
   }
 }
 
@@ -55,7 +58,7 @@ void BeliefNetwork::check_zero(int x, double total) const {
   if (total > 0.0 && total <= 1e300) return;
   std::ostringstream s;
   s << "the evidence has probability zero (impossible under the CPTs) in the component of '"
-    << nodes_[x].name << "'; evidence set:";
+    << nodes_[slots_[x].var].name << "'; evidence set:";
   for (int v = 0; v < size(); ++v) {
     if (kind_[v] == kHard) s << " " << nodes_[v].name << "=" << state_[v];
     if (kind_[v] == kSoft) s << " " << nodes_[v].name << "=<likelihood>";
@@ -64,107 +67,128 @@ void BeliefNetwork::check_zero(int x, double total) const {
   throw std::invalid_argument(s.str());
 }
 
-void BeliefNetwork::propagate(bool everything) {
-  ensure_compiled();
-  if (dirty_) {
-    root_ready_ = up_ready_ = all_ready_ = false;
-    dirty_ = false;
-  }
-  if (!everything) {
-    if (root_ready_) return;
-    if (fast_path_ && naive_bayes_) {
-      naive_bayes_root();
-    } else {
-      upward_pass();
-      up_ready_ = true;
-    }
-    root_ready_ = true;
-    return;
-  }
-  if (all_ready_) return;
-  if (!up_ready_) upward_pass();
-  up_ready_ = root_ready_ = true;
-  downward_pass();
-  // The root's belief must not depend on which query came first: keep the fast path's value.
-  if (fast_path_ && naive_bayes_) naive_bayes_root();
-  all_ready_ = true;
-}
-
-// Leaves towards the roots: every variable sends to its tree parent, which may be one of its
-// parents (a lambda message) or one of its children (a pi message).
-void BeliefNetwork::upward_pass() {
-  pass_towards(order_.data(), order_up_parent_.data(), order_up_child_.data(),
-               static_cast<int>(order_.size()));
-}
-
-// One pass over a breadth-first order, backwards; an entry with no tree parent is a root and
-// gets its belief.
-void BeliefNetwork::pass_towards(const int* order, const int* up_parent, const int* up_child,
-                                 int count) {
-  for (int i = count - 1; i >= 0; --i) {
-    const int x = order[i];
-    if (up_parent[i] >= 0) {
-      compute_lambda(x);
-      compute_row_weights(x);
-      send_lambda(x, up_parent[i]);
-    } else if (up_child[i] >= 0) {
-      compute_pi(x);
-      send_pi(x, up_child[i]);
-    } else {
-      compute_lambda(x);
-      compute_pi(x);
-      compute_bel(x);
-    }
-  }
-}
-
-// Roots towards the leaves: every message into x is current, so Bel(x) is final, and x sends to
-// all its tree children.
-void BeliefNetwork::downward_pass() {
-  for (int x : order_) {
-    const Node& n = nodes_[x];
+// x sends towards its component root: a lambda message when the tree neighbour is one of its
+// parents, a pi message when it is one of its children; a root gets its belief instead (and, in a
+// naive-Bayes network with the fast path on, the fast path's value, so that the root's belief
+// does not depend on which query came first).
+void BeliefNetwork::send_up(int x) {
+  const Slot& s = slots_[x];
+  if (s.up_parent >= 0) {
+    compute_lambda(x);
+    compute_row_weights(x);
+    send_lambda(x, s.up_parent);
+  } else if (s.up_child >= 0) {
+    compute_pi(x);
+    send_pi(x, s.up_child);
+  } else {
     compute_lambda(x);
     compute_pi(x);
     compute_bel(x);
-    bool weights = false;
-    for (size_t i = 0; i < n.parents.size(); ++i) {
-      if (slots_[n.parents[i]].tree_parent != x) continue;
-      if (!weights) { compute_row_weights(x); weights = true; }
-      send_lambda(x, static_cast<int>(i));
-    }
-    for (size_t j = 0; j < n.children.size(); ++j) {
-      if (slots_[n.children[j]].tree_parent == x) send_pi(x, static_cast<int>(j));
-    }
+    if (x == 0 && fast_path_ && naive_bayes_) naive_bayes_root();
+    bel_at_[x] = comp_epoch_[s.comp];
   }
 }
 
+// Recomputes every stale upward message, deepest position first (a tree neighbour has a smaller
+// position), so each one reads current messages only. Many stale positions (after compile): one
+// sweep over all positions instead of sorting them. A root whose evidence has probability zero
+// throws; what was recomputed before stays current, the rest stays stale.
+void BeliefNetwork::update_upward() {
+  if (stale_.empty()) return;
+  const bool sweep = stale_.size() * 8 >= static_cast<size_t>(size());
+  try {
+    if (sweep) {
+      for (int x = size() - 1; x >= 0; --x) {
+        if (up_ok_[x]) continue;
+        send_up(x);
+        up_ok_[x] = 1;
+      }
+    } else {
+      std::sort(stale_.begin(), stale_.end(), std::greater<int>());
+      for (int x : stale_) {
+        send_up(x);
+        up_ok_[x] = 1;
+      }
+    }
+  } catch (...) {
+    // Keep exactly the positions that are still stale (no allocation: the capacity is size()).
+    size_t kept = 0;
+    if (sweep) {
+      stale_.clear();
+      for (int x = 0; x < size(); ++x) if (!up_ok_[x]) stale_.push_back(x);
+    } else {
+      for (int x : stale_) if (!up_ok_[x]) stale_[kept++] = x;
+      stale_.resize(kept);
+    }
+    throw;
+  }
+  stale_.clear();
+}
+
+// The message from x's tree neighbour t into x. Every other message into t is current: the
+// upward ones from update_upward, the one from t's own tree neighbour by settle's walk.
+void BeliefNetwork::send_down(int x) {
+  const Slot& s = slots_[x];
+  const int t = s.tree;
+  if (s.up_parent >= 0) {  // t is x's parent: pi_x(t)
+    compute_pi(t);
+    send_pi(t, s.down_slot);
+  } else {                 // t is x's child: lambda_t(x)
+    compute_lambda(t);
+    compute_row_weights(t);
+    send_lambda(t, s.down_slot);
+  }
+}
+
+// Bel at position x: the stale upward messages of every component (which also checks each
+// changed component's evidence), then the downward messages on the path from the nearest current
+// one (or the root) to x, then x's belief. Nothing is recomputed that is still current.
+const double* BeliefNetwork::settle(int x) {
+  update_upward();
+  const Slot& s = slots_[x];
+  const std::uint64_t epoch = comp_epoch_[s.comp];
+  if (bel_at_[x] != epoch) {
+    int len = 0;
+    for (int y = x; slots_[y].tree >= 0 && down_at_[y] != epoch; y = slots_[y].tree) path_[len++] = y;
+    for (int i = len - 1; i >= 0; --i) {
+      send_down(path_[i]);
+      down_at_[path_[i]] = epoch;
+    }
+    compute_lambda(x);
+    compute_pi(x);
+    compute_bel(x);
+    bel_at_[x] = epoch;
+  }
+  return buf_.data() + s.bel;
+}
+
 void BeliefNetwork::compute_lambda(int x) {
-  const Node& n = nodes_[x];
-  double* lam = buf_.data() + slots_[x].lambda;
-  const double* e = buf_.data() + slots_[x].evidence;
-  for (int i = 0; i < n.card; ++i) lam[i] = e[i];
-  for (int edge : n.child_edges) {
-    const double* m = buf_.data() + edges_[edge].lambda_msg;
-    for (int i = 0; i < n.card; ++i) lam[i] *= m[i];
+  const Slot& s = slots_[x];
+  const int c = s.card;
+  double* lam = buf_.data() + s.lambda;
+  const double* e = buf_.data() + s.evidence;
+  for (int i = 0; i < c; ++i) lam[i] = e[i];
+  const Link* out = links_.data() + s.links + s.parents;
+  for (int j = 0; j < s.children; ++j) {
+    const double* m = buf_.data() + out[j].lambda;
+    for (int i = 0; i < c; ++i) lam[i] *= m[i];
   }
 }
 
 void BeliefNetwork::compute_pi(int x) {
-  const Node& n = nodes_[x];
-  const Slots& s = slots_[x];
+  const Slot& s = slots_[x];
   double* pi = buf_.data() + s.pi;
-  const double* cpt = n.cpt.data();
-  const int k = static_cast<int>(n.parents.size());
+  const double* cpt = buf_.data() + s.cpt;
+  const int k = s.parents, c = s.card;
   if (k == 0) {
-    for (int y = 0; y < n.card; ++y) pi[y] = cpt[y];
+    for (int y = 0; y < c; ++y) pi[y] = cpt[y];
     return;
   }
-  for (int y = 0; y < n.card; ++y) pi[y] = 0.0;
+  for (int y = 0; y < c; ++y) pi[y] = 0.0;
   if (k <= kNestedParents) {
     const double* msg[kNestedParents];
     int cards[kNestedParents];
     nested_parents(x, -1, msg, cards);
-    const int c = n.card;
     for_each_row(cards, [&](int r, int a, int b, int d) {
       const double q = msg[0][a] * msg[1][b] * msg[2][d];
       if (q == 0.0) return;
@@ -173,34 +197,35 @@ void BeliefNetwork::compute_pi(int x) {
     });
     return;
   }
+  const Link* in = links_.data() + s.links;
   const int* states = ints_.data() + s.row_states;
   for (int r = 0; r < s.rows; ++r, states += k) {
     double q = 1.0;
-    for (int i = 0; i < k; ++i) q *= buf_[edges_[n.parent_edges[i]].pi_msg + states[i]];
+    for (int i = 0; i < k; ++i) q *= buf_[in[i].pi + states[i]];
     if (q == 0.0) continue;
-    const double* row = cpt + Eigen::Index(r) * n.card;
-    for (int y = 0; y < n.card; ++y) pi[y] += q * row[y];
+    const double* row = cpt + Eigen::Index(r) * c;
+    for (int y = 0; y < c; ++y) pi[y] += q * row[y];
   }
 }
 
 // w_r = sum_x P(x | u_r) lambda(x): what x's side says about parent configuration r.
 void BeliefNetwork::compute_row_weights(int x) {
-  const Node& n = nodes_[x];
-  const Slots& s = slots_[x];
+  const Slot& s = slots_[x];
+  const int c = s.card;
   const double* lam = buf_.data() + s.lambda;
   double* w = buf_.data() + s.row_weight;
-  const double* cpt = n.cpt.data();
+  const double* cpt = buf_.data() + s.cpt;
   for (int r = 0; r < s.rows; ++r) {
-    const double* row = cpt + Eigen::Index(r) * n.card;
+    const double* row = cpt + Eigen::Index(r) * c;
     double sum = 0.0;
-    for (int y = 0; y < n.card; ++y) sum += row[y] * lam[y];
+    for (int y = 0; y < c; ++y) sum += row[y] * lam[y];
     w[r] = sum;
   }
 }
 
 void BeliefNetwork::compute_bel(int x) {
-  const int c = nodes_[x].card;
-  const Slots& s = slots_[x];
+  const Slot& s = slots_[x];
+  const int c = s.card;
   const double* lam = buf_.data() + s.lambda;
   const double* pi = buf_.data() + s.pi;
   double* bel = buf_.data() + s.bel;
@@ -212,26 +237,27 @@ void BeliefNetwork::compute_bel(int x) {
 }
 
 void BeliefNetwork::send_pi(int x, int child_slot) {
-  const Node& n = nodes_[x];
-  const Slots& s = slots_[x];
-  double* out = buf_.data() + edges_[n.child_edges[child_slot]].pi_msg;
+  const Slot& s = slots_[x];
+  const int c = s.card;
+  const Link* out = links_.data() + s.links + s.parents;
+  double* msg = buf_.data() + out[child_slot].pi;
   const double* pi = buf_.data() + s.pi;
   const double* e = buf_.data() + s.evidence;
-  for (int i = 0; i < n.card; ++i) out[i] = pi[i] * e[i];
-  for (size_t j = 0; j < n.child_edges.size(); ++j) {
-    if (static_cast<int>(j) == child_slot) continue;
-    const double* m = buf_.data() + edges_[n.child_edges[j]].lambda_msg;
-    for (int i = 0; i < n.card; ++i) out[i] *= m[i];
+  for (int i = 0; i < c; ++i) msg[i] = pi[i] * e[i];
+  for (int j = 0; j < s.children; ++j) {
+    if (j == child_slot) continue;
+    const double* m = buf_.data() + out[j].lambda;
+    for (int i = 0; i < c; ++i) msg[i] *= m[i];
   }
-  normalise(out, n.card);
+  normalise(msg, c);
 }
 
 void BeliefNetwork::send_lambda(int x, int parent_slot) {
-  const Node& n = nodes_[x];
-  const Slots& s = slots_[x];
-  const int k = static_cast<int>(n.parents.size());
-  const int cu = nodes_[n.parents[parent_slot]].card;
-  double* out = buf_.data() + edges_[n.parent_edges[parent_slot]].lambda_msg;
+  const Slot& s = slots_[x];
+  const int k = s.parents;
+  const Link* in = links_.data() + s.links;
+  const int cu = in[parent_slot].card;
+  double* out = buf_.data() + in[parent_slot].lambda;
   const double* w = buf_.data() + s.row_weight;
   if (k == 1) {  // Eq. 3.3: lambda_X(u) = CPT lambda(x)
     for (int u = 0; u < cu; ++u) out[u] = w[u];
@@ -254,7 +280,7 @@ void BeliefNetwork::send_lambda(int x, int parent_slot) {
   for (int r = 0; r < s.rows; ++r, states += k) {
     double q = w[r];
     for (int i = 0; i < k && q != 0.0; ++i) {
-      if (i != parent_slot) q *= buf_[edges_[n.parent_edges[i]].pi_msg + states[i]];
+      if (i != parent_slot) q *= buf_[in[i].pi + states[i]];
     }
     out[states[parent_slot]] += q;
   }
@@ -290,7 +316,7 @@ void BeliefNetwork::naive_bayes_root() {
   const int m = nodes_[0].card;
   const int n = size();
   double* buf = buf_.data();
-  double* bel = buf + slots_[0].bel;
+  double* bel = buf + slots_[0].bel;  // variable 0 is at position 0
   const double* prior = nodes_[0].cpt.data();
   const double* e0 = buf + slots_[0].evidence;
   for (int b = 0; b < m; ++b) bel[b] = prior[b] * e0[b];
@@ -304,7 +330,7 @@ void BeliefNetwork::naive_bayes_root() {
   for (int v = 1; v < n; ++v) {
     if (kind_[v] != kSoft) continue;
     const int c = nodes_[v].card;
-    const double* e = buf + slots_[v].evidence;
+    const double* e = buf + slots_[pos_[v]].evidence;
     const double* cpt = nodes_[v].cpt.data();
     for (int b = 0; b < m; ++b) {
       double sum = 0.0;

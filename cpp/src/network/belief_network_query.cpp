@@ -13,8 +13,14 @@ namespace rapidadapt {
 Eigen::Map<const Eigen::VectorXd> BeliefNetwork::belief(int var) {
   const Node& n = node(var);
   ensure_compiled();
-  propagate(slots_[var].tree_parent >= 0);  // a component root needs the upward pass only
-  return Eigen::Map<const Eigen::VectorXd>(buf_.data() + slots_[var].bel, n.card);
+  if (var == 0 && fast_path_ && naive_bayes_) {  // variable 0 is at position 0
+    if (bel_at_[0] != comp_epoch_[0]) {
+      naive_bayes_root();
+      bel_at_[0] = comp_epoch_[0];
+    }
+    return Eigen::Map<const Eigen::VectorXd>(buf_.data() + slots_[0].bel, n.card);
+  }
+  return Eigen::Map<const Eigen::VectorXd>(settle(pos_[var]), n.card);
 }
 
 BeliefQuery BeliefNetwork::make_query(int target, const std::vector<int>& observed) const {
@@ -29,36 +35,6 @@ BeliefQuery BeliefNetwork::make_query(int target, const std::vector<int>& observ
   q.target = target;
   q.observed = observed;
   q.structure = structure_;
-  // Breadth first from the target over its component.
-  std::vector<char> in(size(), 0);
-  q.order.push_back(target);
-  q.up_parent.push_back(-1);
-  q.up_child.push_back(-1);
-  in[target] = 1;
-  for (size_t head = 0; head < q.order.size(); ++head) {
-    const int x = q.order[head];
-    const Node& nx = nodes_[x];
-    for (size_t i = 0; i < nx.parents.size(); ++i) {  // x's parent p: x is p's child
-      const int p = nx.parents[i];
-      if (in[p]) continue;
-      in[p] = 1;
-      q.order.push_back(p);
-      const auto& pc = nodes_[p].children;
-      q.up_parent.push_back(-1);
-      q.up_child.push_back(static_cast<int>(std::find(pc.begin(), pc.end(), x) - pc.begin()));
-    }
-    for (size_t j = 0; j < nx.children.size(); ++j) {  // x's child c: x is c's parent
-      const int c = nx.children[j];
-      if (in[c]) continue;
-      in[c] = 1;
-      q.order.push_back(c);
-      const auto& cp = nodes_[c].parents;
-      q.up_parent.push_back(static_cast<int>(std::find(cp.begin(), cp.end(), x) - cp.begin()));
-      q.up_child.push_back(-1);
-    }
-  }
-  q.local = true;
-  for (int v : observed) q.local = q.local && in[v];
   return q;
 }
 
@@ -259,14 +235,21 @@ void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* s
   restore_observed(query);
 }
 
+// Only the variables whose evidence differs are marked changed; soft evidence is untouched by a
+// batch (a row sets hard evidence or none), so its vector is still in soft_.
 void BeliefNetwork::restore_observed(const BeliefQuery& query) {
   for (size_t j = 0; j < query.observed.size(); ++j) {
     const int v = query.observed[j];
-    kind_[v] = static_cast<EvidenceKind>(saved_[2 * j]);
-    state_[v] = saved_[2 * j + 1];
-    write_evidence(v);
+    const auto kind = static_cast<EvidenceKind>(saved_[2 * j]);
+    const int state = saved_[2 * j + 1];
+    if (kind_[v] == kind && state_[v] == state) continue;
+    kind_[v] = kind;
+    state_[v] = state;
+    if (compiled_) {
+      write_evidence(v);
+      changed(v);
+    }
   }
-  dirty_ = true;
 }
 
 // Bel(B) over the unobserved part once, then one CPT column per observed sensor and row.
@@ -274,14 +257,13 @@ void BeliefNetwork::batch_naive_bayes(const BeliefQuery& query, const std::int64
                                       Eigen::Index rows, double* out) {
   const int k = static_cast<int>(query.observed.size());
   const int m = nodes_[0].card;
-  for (int v : query.observed) kind_[v] = kNone;
-  dirty_ = true;
+  for (int v : query.observed) set_state(v, kNone, -1);
   naive_bayes_root();
   // The smallest positive entry of the columns the rows can pick sets the rescaling interval.
   int smallest = 0;
   for (int j = 0; j < k; ++j) {
     const int v = query.observed[j];
-    batch_col_[j] = slots_[v].cpt_t;
+    batch_col_[j] = slots_[pos_[v]].cpt_t;
     batch_card_[j] = nodes_[v].card;
     const double* col = buf_.data() + batch_col_[j];
     for (Eigen::Index i = 0, n = Eigen::Index(batch_card_[j]) * m; i < n; ++i) {
@@ -325,45 +307,29 @@ void BeliefNetwork::batch_naive_bayes(const BeliefQuery& query, const std::int64
   }
 }
 
-// Any network: set the row's hard evidence, propagate, copy Bel(target). When the query's own
-// schedule fits, a row is one pass towards the target over its component; the other components'
-// evidence does not change in the batch, so their probability is checked once, up front.
+// Any network: set the row's hard evidence, settle Bel(target), copy it. Only the variables whose
+// state differs from the previous row (or, for the first row, from the network's own evidence)
+// are marked changed, so a row recomputes the paths from them to the root and the downward path
+// to the target: the per-query API's cost for the same changes.
 void BeliefNetwork::batch_general(const BeliefQuery& query, const std::int64_t* states,
                                   Eigen::Index rows, double* out) {
   const int k = static_cast<int>(query.observed.size());
   const int card = nodes_[query.target].card;
-  const bool everything = slots_[query.target].tree_parent >= 0;
-  const bool own = query.local && query.structure == structure_ && !query.order.empty();
-  if (own && roots_.size() > 1) {
-    for (int v : query.observed) {
-      kind_[v] = kNone;
-      write_evidence(v);
-    }
-    dirty_ = true;
-    propagate(false);  // impossible without the rows' evidence: impossible with it too
-  }
+  const int target = pos_[query.target];
   for (Eigen::Index r = 0; r < rows; ++r) {
     const std::int64_t* row = states + r * k;
     for (int j = 0; j < k; ++j) {
       const int v = query.observed[j];
       const std::int64_t s = row[j];
       if (s < -1 || s >= nodes_[v].card) bad_state(r, s, nodes_[v].name, nodes_[v].card);
-      kind_[v] = s < 0 ? kNone : kHard;
-      state_[v] = static_cast<int>(s);
-      write_evidence(v);
+      set_state(v, s < 0 ? kNone : kHard, static_cast<int>(s));
     }
-    dirty_ = true;
+    const double* bel;
     try {
-      if (own) {
-        pass_towards(query.order.data(), query.up_parent.data(), query.up_child.data(),
-                     static_cast<int>(query.order.size()));
-      } else {
-        propagate(everything);
-      }
+      bel = settle(target);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("evidence row " + std::to_string(r) + ": " + e.what());
     }
-    const double* bel = buf_.data() + slots_[query.target].bel;
     for (int i = 0; i < card; ++i) out[r * card + i] = bel[i];
   }
 }

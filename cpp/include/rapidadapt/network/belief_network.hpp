@@ -17,10 +17,15 @@
 // - Every error is std::invalid_argument whose message says what was wrong and what is allowed
 //   (save/load: std::runtime_error when the file cannot be opened).
 // - After compile() (implicit on the first query) a query allocates nothing: every message buffer
-//   is preallocated.
-// - Beliefs of a component's root (its first variable) need only the upward pass; any other belief
-//   triggers the downward pass as well (and then every belief is current). A BeliefQuery carries
-//   its own schedule rooted at its target, so a batch row costs one pass towards the target. A naive-Bayes network (one root, every other variable a
+//   is preallocated, in one buffer laid out in the breadth-first order of the passes.
+// - Propagation is incremental. Every component is rooted at its lowest-index variable; an upward
+//   message (towards that root) is recomputed only when evidence or a CPT below it changed, so a
+//   query after changing evidence on k variables recomputes the paths from those k variables to
+//   their roots, then the downward messages on the path from the root to the target that are not
+//   current. Setting the same hard state again, or clearing absent evidence, changes nothing. The
+//   belief of every variable already asked for since the last change stays current.
+// - BeliefQuery / belief_batch use the same engine: a row costs what the per-query API costs for
+//   the same evidence changes. A naive-Bayes network (one root, every other variable a
 //   leaf child of it; variable 0 is the root) has a fast path for the root's belief;
 //   set_fast_path(false) turns it off so that tests can compare it with the general engine.
 // - Not thread-safe: a query writes the network's message buffers. Use one network per thread.
@@ -40,12 +45,6 @@ using CptMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 struct BeliefQuery {
   int target = -1;
   std::vector<int> observed;
-  // Set by make_query, read-only for users: the target's component in breadth-first order from
-  // the target, and per entry the position of its neighbour towards the target among its parents
-  // (up_parent) or children (up_child), else -1. With it a batch row needs one pass towards the
-  // target instead of both passes.
-  std::vector<int> order, up_parent, up_child;
-  bool local = false;           // every observed variable lies in the target's component
   std::uint64_t structure = 0;  // the network structure it was made for (unique id)
 };
 
@@ -76,7 +75,7 @@ class BeliefNetwork {
   // first query; call it yourself to get the errors early.
   void compile();
   bool is_naive_bayes();  // compiles if needed
-  void set_fast_path(bool on) { fast_path_ = on; dirty_ = true; }
+  void set_fast_path(bool on);
   bool fast_path() const { return fast_path_; }
 
   // --- evidence ------------------------------------------------------------------------------
@@ -86,10 +85,13 @@ class BeliefNetwork {
         static_cast<unsigned>(state) >= static_cast<unsigned>(nodes_[var].card)) {
       bad_evidence(var, state);
     }
+    if (kind_[var] == kHard && state_[var] == state) return;  // unchanged: nothing to recompute
     kind_[var] = kHard;
     state_[var] = state;
-    if (compiled_) write_evidence(var);
-    dirty_ = true;
+    if (compiled_) {
+      write_evidence(var);
+      changed(var);
+    }
   }
   void set_evidence(const std::string& name, int state) { set_evidence(index(name), state); }
   void set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood);
@@ -136,24 +138,29 @@ class BeliefNetwork {
     std::string name;
     int card = 0;
     std::vector<int> parents;   // edge-insertion order: the CPT's leading axes
-    std::vector<int> children;
-    std::vector<int> parent_edges;  // edge ids, same order as parents
-    std::vector<int> child_edges;
+    std::vector<int> children;  // edge-insertion order
     CptMatrix cpt;
   };
-  struct Edge {
-    int parent = -1, child = -1;
-    Eigen::Index pi_msg = 0, lambda_msg = 0;  // offsets into buf_ (card of parent each)
+  // Compiled form, indexed by position in the breadth-first order (per component, from its
+  // root), so that the passes walk buf_ and slots_ front to back.
+  struct Slot {
+    int var = -1, card = 0, parents = 0, children = 0, rows = 1;
+    int tree = -1;       // position of the neighbour towards the component root, -1 for a root
+    int up_parent = -1;  // the tree neighbour's index among this variable's parents, or -1
+    int up_child = -1;   // the tree neighbour's index among this variable's children, or -1
+    int down_slot = -1;  // this variable's index among the tree neighbour's children or parents
+    int comp = 0;        // component id
+    // Offsets into buf_ (row-major CPT and its transpose included) and into links_ / ints_.
+    Eigen::Index evidence = 0, lambda = 0, pi = 0, bel = 0, row_weight = 0, cpt = 0, cpt_t = 0;
+    Eigen::Index links = 0;       // parents, then children: one Link each
+    Eigen::Index row_states = 0;  // into ints_: rows x parents (more than three parents only)
   };
-  // Per-node offsets into buf_ / ints_, fixed at compile().
-  struct Slots {
-    Eigen::Index evidence = 0, lambda = 0, pi = 0, bel = 0, row_weight = 0, cpt_t = 0;
-    Eigen::Index row_states = 0;  // into ints_: rows x parents
-    int rows = 1;
-    int tree_parent = -1;         // neighbour towards the component root, -1 for the root
-    int up_parent = -1;           // tree_parent's position in parents, or -1
-    int up_child = -1;            // tree_parent's position in children, or -1
-    int root = -1;                // the component root
+  // One edge seen from one end: where its two messages live and the card of the edge's parent.
+  // For parent i of X: pi = pi_X(u_i) (into X), lambda = lambda_X(u_i) (out of X). For child j:
+  // pi = pi_Yj(x) (out of X), lambda = lambda_Yj(x) (into X).
+  struct Link {
+    Eigen::Index pi = 0, lambda = 0;
+    int card = 0;
   };
   enum EvidenceKind : std::uint8_t { kNone = 0, kHard = 1, kSoft = 2 };
 
@@ -166,12 +173,13 @@ class BeliefNetwork {
   void invalidate_structure();
   void ensure_compiled() { if (!compiled_) compile(); }
   void check_cpt(int var) const;
-  bool reachable(int from, int to, bool directed) const;
+  bool reachable(int from, int to, bool directed) const;  // BFS: only to word a rejected edge
+  int find_set(int var);                                   // union-find root of var's component
   void build_schedule();
   void allocate();
   // Copies var's evidence into its lambda_e buffer (ones, one-hot or the soft vector).
   void write_evidence(int var) {
-    double* e = buf_.data() + slots_[var].evidence;
+    double* e = buf_.data() + slots_[pos_[var]].evidence;
     const int c = nodes_[var].card;
     switch (kind_[var]) {
       case kNone: for (int i = 0; i < c; ++i) e[i] = 1.0; break;
@@ -179,13 +187,26 @@ class BeliefNetwork {
       case kSoft: for (int i = 0; i < c; ++i) e[i] = soft_[var][i]; break;
     }
   }
+  // var's evidence or CPT changed: its component's downward messages and beliefs are stale, and so
+  // is every upward message on the path from var to the root (up_ok_ false propagates upwards, so
+  // the walk stops at the first stale one).
+  void changed(int var) {
+    int y = pos_[var];
+    comp_epoch_[slots_[y].comp] = ++clock_;
+    while (y >= 0 && up_ok_[y]) {
+      up_ok_[y] = 0;
+      stale_.push_back(y);  // capacity size() reserved: no allocation
+      y = slots_[y].tree;
+    }
+  }
+  void set_state(int var, EvidenceKind kind, int state);  // hard or none, with changed()
   void check_zero(int x, double total) const;
 
-  // Message passing (belief_network_messages.cpp).
-  void propagate(bool everything);
-  void upward_pass();
-  void pass_towards(const int* order, const int* up_parent, const int* up_child, int count);
-  void downward_pass();
+  // Message passing (belief_network_messages.cpp); x is a position.
+  void update_upward();          // every stale upward message, deepest first; roots get Bel
+  void send_up(int x);
+  void send_down(int x);         // the message from x's tree neighbour into x
+  const double* settle(int x);   // Bel at position x, current
   void compute_lambda(int x);
   void compute_pi(int x);
   void compute_row_weights(int x);
@@ -201,24 +222,26 @@ class BeliefNetwork {
   void restore_observed(const BeliefQuery& query);
 
   std::vector<Node> nodes_;
-  std::vector<Edge> edges_;
+  int edge_count_ = 0;
   std::unordered_map<std::string, int> by_name_;
+  std::vector<int> uf_parent_, uf_size_;  // union-find over variables: one set per component
 
   // Compiled state.
   bool compiled_ = false;
-  bool dirty_ = true;        // evidence or values changed since the last propagation
-  bool root_ready_ = false;  // beliefs of the component roots are current
-  bool up_ready_ = false;    // every upward message is current
-  bool all_ready_ = false;   // the downward pass is done too
   bool fast_path_ = true;
   bool naive_bayes_ = false;
-  std::vector<Slots> slots_;
   std::uint64_t structure_ = 0;  // unique id of the current structure (BeliefQuery::structure)
-  std::vector<int> order_;   // BFS order over all components (roots first in each)
-  std::vector<int> order_up_parent_, order_up_child_;  // per entry of order_, as in BeliefQuery
-  std::vector<int> roots_;
+  std::vector<Slot> slots_;      // by position
+  std::vector<int> pos_;         // variable -> position
+  std::vector<Link> links_;
   std::vector<double> buf_;
   std::vector<int> ints_;
+  std::vector<char> up_ok_;      // by position: its upward message (a root: its Bel) is current
+  std::vector<int> stale_;       // positions whose up_ok_ is false, each once
+  std::uint64_t clock_ = 0;      // stamps: comp_epoch_ changes, *_at_ record the epoch used
+  std::vector<std::uint64_t> comp_epoch_;        // by component: stamp of its last change
+  std::vector<std::uint64_t> down_at_, bel_at_;  // by position
+  std::vector<int> path_;        // scratch for settle()
   // Evidence, kept across recompiles: kind, hard state, soft vector (sized at add_variable).
   std::vector<EvidenceKind> kind_;
   std::vector<int> state_;
