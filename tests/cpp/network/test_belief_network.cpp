@@ -587,3 +587,214 @@ TEST_CASE("a query made before the structure changed still answers correctly") {
     CHECK(std::abs(out[2 * r] - net.belief("S1")[0]) <= 1e-12);
   }
 }
+
+TEST_CASE("add_edge (union-find) rejects exactly the edges a breadth-first reference rejects") {
+  // The reference: the accepted edges so far, searched breadth first (any direction: a loop;
+  // along child links from the child: a directed cycle).
+  std::mt19937_64 rng(18);
+  int accepted = 0, loops = 0, cycles = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + trial % 24;
+    BeliefNetwork net;
+    for (int v = 0; v < n; ++v) net.add_variable("v" + std::to_string(v), 2);
+    std::vector<std::vector<int>> parents(n), children(n);
+    const auto search = [&](int from, int to, bool directed) {
+      std::vector<char> seen(n, 0);
+      std::vector<int> todo{from};
+      seen[from] = 1;
+      for (size_t head = 0; head < todo.size(); ++head) {
+        const int x = todo[head];
+        std::vector<int> next = children[x];
+        if (!directed) next.insert(next.end(), parents[x].begin(), parents[x].end());
+        for (int y : next) {
+          if (y == to) return true;
+          if (!seen[y]) { seen[y] = 1; todo.push_back(y); }
+        }
+      }
+      return false;
+    };
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    for (int attempt = 0; attempt < 3 * n; ++attempt) {
+      const int p = pick(rng), c = pick(rng);
+      std::string expected;
+      if (p == c) expected = "self-loop";
+      else if (std::count(parents[c].begin(), parents[c].end(), p)) expected = "duplicate edge";
+      else if (search(c, p, false)) expected = search(c, p, true) ? "directed cycle" : "undirected loop";
+      const std::string got = error_of([&] { net.add_edge("v" + std::to_string(p), "v" + std::to_string(c)); });
+      if (expected.empty()) {
+        CHECK(got.empty());
+        parents[c].push_back(p);
+        children[p].push_back(c);
+        ++accepted;
+      } else {
+        CHECK(has(got, expected));
+        loops += expected == "undirected loop";
+        cycles += expected == "directed cycle";
+      }
+    }
+    for (int v = 0; v < n; ++v) CHECK(net.parents(v) == parents[v]);
+  }
+  CHECK(accepted > 1000);
+  CHECK(loops > 100);
+  CHECK(cycles > 100);
+}
+
+namespace {
+
+// A forest of `big` nodes in one random polytree (each node attaches to an earlier one, at most
+// 3 parents, cards 2-4) and `small` components of 5 nodes, the variables' indices shuffled so that
+// components interleave. CPT entries are bounded away from zero, so no evidence is impossible.
+// comp[v] is the component (0 the large one).
+Case random_forest(std::mt19937_64& rng, int big, int small, std::vector<int>& comp) {
+  const int n = big + 5 * small;
+  std::vector<int> index(n);
+  for (int v = 0; v < n; ++v) index[v] = v;
+  std::shuffle(index.begin(), index.end(), rng);
+  Case c;
+  c.card.resize(n);
+  c.parents.resize(n);
+  c.cpt.resize(n);
+  c.evidence.assign(n, Eigen::VectorXd());
+  comp.assign(n, 0);
+  std::uniform_int_distribution<int> card_dist(2, 4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int v = 0; v < n; ++v) {
+    c.card[v] = card_dist(rng);
+    c.evidence[v] = Eigen::VectorXd::Ones(c.card[v]);
+    c.net.add_variable("v" + std::to_string(v), c.card[v]);
+  }
+  int first = 0;
+  for (int part = 0; part <= small; ++part) {
+    const int size = part == 0 ? big : 5;
+    for (int i = 1; i < size; ++i) {
+      const int a = index[first + i], b = index[first + int(rng() % i)];
+      const bool a_parent = u(rng) < 0.6 && c.parents[b].size() < 3;
+      const int p = a_parent ? a : b, ch = a_parent ? b : a;
+      c.net.add_edge("v" + std::to_string(p), "v" + std::to_string(ch));
+      c.parents[ch].push_back(p);
+    }
+    for (int i = 0; i < size; ++i) comp[index[first + i]] = part;
+    first += size;
+  }
+  for (int v = 0; v < n; ++v) {
+    int rows = 1;
+    for (int p : c.parents[v]) rows *= c.card[p];
+    c.cpt[v] = CptMatrix(rows, c.card[v]);
+    for (int r = 0; r < rows; ++r) {
+      for (int y = 0; y < c.card[v]; ++y) c.cpt[v](r, y) = u(rng) + 0.05;
+      c.cpt[v].row(r) /= c.cpt[v].row(r).sum();
+    }
+    c.net.set_cpt("v" + std::to_string(v), c.cpt[v]);
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a 2,000-node random forest: enumeration, per-query path, batch, fresh compile and fast path agree") {
+  std::mt19937_64 rng(2000);
+  std::vector<int> comp;
+  Case c = random_forest(rng, 1900, 20, comp);
+  const int n = static_cast<int>(c.card.size());
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int enumerated = 0;
+  for (int round = 0; round < 4; ++round) {
+    // Change the evidence of about 5% of the variables (hard, soft or cleared): the incremental
+    // engine recomputes only what those changes reach.
+    for (int v = 0; v < n; ++v) {
+      if (u(rng) >= 0.05) continue;
+      const double pick = u(rng);
+      if (pick < 0.45) {
+        const int s = int(rng() % c.card[v]);
+        c.evidence[v] = Eigen::VectorXd::Unit(c.card[v], s);
+        c.net.set_evidence(v, s);
+      } else if (pick < 0.8) {
+        for (int i = 0; i < c.card[v]; ++i) c.evidence[v][i] = 0.1 + u(rng);
+        c.net.set_likelihood(v, c.evidence[v]);
+      } else {
+        c.evidence[v] = Eigen::VectorXd::Ones(c.card[v]);
+        c.net.clear_evidence(v);
+      }
+    }
+    // Every belief through the per-query path, in a random order.
+    std::vector<int> order(n);
+    for (int v = 0; v < n; ++v) order[v] = v;
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<Eigen::VectorXd> bel(n);
+    for (int v : order) {
+      bel[v] = c.net.belief(v);
+      CHECK(std::abs(bel[v].sum() - 1.0) <= 1e-12);
+    }
+    // Small components: brute-force enumeration.
+    for (int part = 1; part <= 20; ++part) {
+      Case sub;
+      std::vector<int> vars, local(n, -1);
+      for (int v = 0; v < n; ++v) {
+        if (comp[v] == part) { local[v] = static_cast<int>(vars.size()); vars.push_back(v); }
+      }
+      for (int v : vars) {
+        sub.card.push_back(c.card[v]);
+        sub.parents.emplace_back();
+        for (int p : c.parents[v]) sub.parents.back().push_back(local[p]);
+        sub.cpt.push_back(c.cpt[v]);
+        sub.evidence.push_back(c.evidence[v]);
+      }
+      double total = 0.0;
+      const auto expected = enumerate(sub, total);
+      for (size_t i = 0; i < vars.size(); ++i) {
+        CHECK((bel[vars[i]] - expected[i]).cwiseAbs().maxCoeff() <= 1e-10);
+        ++enumerated;
+      }
+    }
+    // The same network compiled afresh (every message computed from scratch), queried in reverse.
+    BeliefNetwork fresh = BeliefNetwork::from_json(c.net.to_json());
+    for (int v = 0; v < n; ++v) fresh.set_likelihood(v, c.evidence[v]);
+    double worst = 0.0;
+    for (int i = n - 1; i >= 0; --i) worst = std::max(worst, (fresh.belief(order[i]) - bel[order[i]]).cwiseAbs().maxCoeff());
+    CHECK(worst <= 1e-12);
+    // The fast path does not apply to a forest: off or on, the same beliefs.
+    c.net.set_fast_path(round % 2 == 0);
+    for (int i = 0; i < n; i += 97) CHECK((c.net.belief(order[i]) - bel[order[i]]).cwiseAbs().maxCoeff() == 0.0);
+    c.net.set_fast_path(true);
+    // The batch path: rows of evidence on 30 large-component variables; row 0 repeats the
+    // network's own evidence, so it must equal the beliefs above.
+    std::vector<int> observed;
+    for (int v = 0; v < n && observed.size() < 30; ++v) {
+      if (comp[v] == 0 && c.net.evidence_state(v) >= 0 && u(rng) < 0.7) observed.push_back(v);
+    }
+    for (int v = 0; v < n && observed.size() < 30; ++v) {
+      if (comp[v] == 0 && !c.net.has_likelihood(v) && c.net.evidence_state(v) < 0 && u(rng) < 0.03) observed.push_back(v);
+    }
+    const int k = static_cast<int>(observed.size());
+    for (int t = 0; t < 5; ++t) {
+      int target = int(rng() % n);
+      while (std::count(observed.begin(), observed.end(), target)) target = int(rng() % n);
+      const BeliefQuery query = c.net.make_query(target, observed);
+      const int rows = 6;
+      std::vector<std::int64_t> states(rows * k);
+      for (int j = 0; j < k; ++j) states[j] = c.net.evidence_state(observed[j]);
+      for (int i = k; i < rows * k; ++i) states[i] = int(rng() % (c.card[observed[i % k]] + 1)) - 1;
+      const int card = c.card[target];
+      std::vector<double> out(rows * card);
+      c.net.belief_batch(query, states.data(), rows, out.data());
+      for (int i = 0; i < card; ++i) CHECK(std::abs(out[i] - bel[target][i]) <= 1e-12);
+      for (int r = 0; r < rows; ++r) {
+        BeliefNetwork single = c.net;  // the per-query path on a copy, evidence as in row r
+        for (int j = 0; j < k; ++j) {
+          const auto s = states[r * k + j];
+          if (s < 0) single.clear_evidence(observed[j]); else single.set_evidence(observed[j], int(s));
+        }
+        const Eigen::VectorXd expected = single.belief(target);
+        double sum = 0.0;
+        for (int i = 0; i < card; ++i) {
+          CHECK(std::abs(out[r * card + i] - expected[i]) <= 1e-12);
+          sum += out[r * card + i];
+        }
+        CHECK(std::abs(sum - 1.0) <= 1e-12);
+      }
+      // The batch left the network's evidence as it was.
+      CHECK((c.net.belief(target) - bel[target]).cwiseAbs().maxCoeff() <= 1e-12);
+    }
+  }
+  CHECK(enumerated == 4 * 100);
+}
