@@ -241,9 +241,9 @@ void BeliefNetwork::compile() {
   compiled_ = true;
   // Nothing is current: every position is stale, every component has a fresh epoch.
   up_ok_.assign(size(), 0);
-  stale_.clear();
-  stale_.reserve(size());
-  for (int x = 0; x < size(); ++x) stale_.push_back(x);
+  stale_.resize(size());
+  for (int x = 0; x < size(); ++x) stale_[x] = x;
+  stale_count_ = size();
   for (auto& e : comp_epoch_) e = ++clock_;
   down_at_.assign(size(), 0);
   bel_at_.assign(size(), 0);

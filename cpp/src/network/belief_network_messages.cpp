@@ -94,8 +94,9 @@ void BeliefNetwork::send_up(int x) {
 // sweep over all positions instead of sorting them. A root whose evidence has probability zero
 // throws; what was recomputed before stays current, the rest stays stale.
 void BeliefNetwork::update_upward() {
-  if (stale_.empty()) return;
-  const bool sweep = stale_.size() * 8 >= static_cast<size_t>(size());
+  if (stale_count_ == 0) return;
+  int* stale = stale_.data();
+  const bool sweep = stale_count_ * 8 >= size();
   try {
     if (sweep) {
       for (int x = size() - 1; x >= 0; --x) {
@@ -104,25 +105,24 @@ void BeliefNetwork::update_upward() {
         up_ok_[x] = 1;
       }
     } else {
-      std::sort(stale_.begin(), stale_.end(), std::greater<int>());
-      for (int x : stale_) {
-        send_up(x);
-        up_ok_[x] = 1;
+      std::sort(stale, stale + stale_count_, std::greater<int>());
+      for (int i = 0; i < stale_count_; ++i) {
+        send_up(stale[i]);
+        up_ok_[stale[i]] = 1;
       }
     }
   } catch (...) {
-    // Keep exactly the positions that are still stale (no allocation: the capacity is size()).
-    size_t kept = 0;
+    // Keep exactly the positions that are still stale.
+    int kept = 0;
     if (sweep) {
-      stale_.clear();
-      for (int x = 0; x < size(); ++x) if (!up_ok_[x]) stale_.push_back(x);
+      for (int x = 0; x < size(); ++x) if (!up_ok_[x]) stale[kept++] = x;
     } else {
-      for (int x : stale_) if (!up_ok_[x]) stale_[kept++] = x;
-      stale_.resize(kept);
+      for (int i = 0; i < stale_count_; ++i) if (!up_ok_[stale[i]]) stale[kept++] = stale[i];
     }
+    stale_count_ = kept;
     throw;
   }
-  stale_.clear();
+  stale_count_ = 0;
 }
 
 // The message from x's tree neighbour t into x. Every other message into t is current: the

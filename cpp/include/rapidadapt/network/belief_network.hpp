@@ -195,7 +195,7 @@ class BeliefNetwork {
     comp_epoch_[slots_[y].comp] = ++clock_;
     while (y >= 0 && up_ok_[y]) {
       up_ok_[y] = 0;
-      stale_.push_back(y);  // capacity size() reserved: no allocation
+      stale_[stale_count_++] = y;
       y = slots_[y].tree;
     }
   }
@@ -237,7 +237,8 @@ class BeliefNetwork {
   std::vector<double> buf_;
   std::vector<int> ints_;
   std::vector<char> up_ok_;      // by position: its upward message (a root: its Bel) is current
-  std::vector<int> stale_;       // positions whose up_ok_ is false, each once
+  std::vector<int> stale_;       // size() entries; the first stale_count_ are the positions whose
+  int stale_count_ = 0;          // up_ok_ is false, each once (a fixed size survives a copy)
   std::uint64_t clock_ = 0;      // stamps: comp_epoch_ changes, *_at_ record the epoch used
   std::vector<std::uint64_t> comp_epoch_;        // by component: stamp of its last change
   std::vector<std::uint64_t> down_at_, bel_at_;  // by position
