@@ -25,6 +25,11 @@ Behavior counts (issue 18's batch goal): B with m = 2, 3, 4, 8, 16 behaviors -> 
 same rows for every m, belief_batch timed in a C++ loop and from Python; the ratio is per row per
 behavior against m = 4 (answers checked against numpy's log-space batch first).
 
+Large polytrees (issue 18): random polytrees of n = 250 ... 16,000 variables (the 20-node generator,
+16 observed), C++ loops: build and compile per variable (32,000 too), the per-query API and the batch
+per query per variable, and a full pass (every variable's evidence changed) per variable; at 10,000
+variables against pyAgrum (LazyPropagation and ShaferShenoyInference, used as above).
+
 Timing: B blocks; in every block each engine sweeps its rows once, engines interleaved (the order
 reversed every other block), so the ratios to ours are taken pair by pair inside a block. Reported:
 the median over blocks of µs per query and of the per-block ratio to ours (per-query rows against
@@ -69,11 +74,15 @@ def one_blas_thread():
 FULL = dict(blocks=7, cpp_rows=2000, cpp_repeats=50, call_rows=2000, batch_sizes=(20_000, 100_000, 1_000_000),
             numpy_call_rows=2000, pgmpy_rows=30, agrum_rows=500,
             poly_cpp_repeats=20, poly_call_rows=500, poly_batch_sizes=(2000,), poly_numpy_call_rows=200,
-            poly_pgmpy_rows=10, poly_agrum_rows=500, per_m_rows=20_000, per_m_repeats=10)
+            poly_pgmpy_rows=10, poly_agrum_rows=500, per_m_rows=20_000, per_m_repeats=10,
+            scale_sizes=(250, 1000, 4000, 16_000), scale_build_only=(32_000,), scale_rows=400, scale_repeats=5,
+            scale_agrum_n=10_000, scale_agrum_rows=400)
 QUICK = dict(blocks=2, cpp_rows=20, cpp_repeats=2, call_rows=20, batch_sizes=(200, 1000),
              numpy_call_rows=20, pgmpy_rows=2, agrum_rows=5,
              poly_cpp_repeats=2, poly_call_rows=10, poly_batch_sizes=(20,), poly_numpy_call_rows=5,
-             poly_pgmpy_rows=2, poly_agrum_rows=5, per_m_rows=200, per_m_repeats=2)
+             poly_pgmpy_rows=2, poly_agrum_rows=5, per_m_rows=200, per_m_repeats=2,
+             scale_sizes=(250, 1000), scale_build_only=(2000,), scale_rows=10, scale_repeats=1,
+             scale_agrum_n=300, scale_agrum_rows=10)
 CHECK_ROWS = 5
 TOLERANCE = 1e-9
 
@@ -115,7 +124,7 @@ def behavior_spec(rng, rows, m=3, states=None):
     return Spec(names, cards, parents, cpts, 0, list(range(1, 9)), states)
 
 
-def polytree_spec(rng, rows, n=20):
+def polytree_spec(rng, rows, n=20, observed=8):
     cards = [int(c) for c in rng.integers(2, 5, size=n)]
     parents = [[] for _ in range(n)]
     for i in range(1, n):
@@ -126,7 +135,7 @@ def polytree_spec(rng, rows, n=20):
             parents[i].append(j)
     names = [f"X{v}" for v in range(n)]
     cpts = [random_rows(rng, tuple(cards[p] for p in parents[v]) + (cards[v],)) for v in range(n)]
-    observed = sorted(int(v) for v in rng.choice(np.arange(1, n), size=8, replace=False))
+    observed = sorted(int(v) for v in rng.choice(np.arange(1, n), size=observed, replace=False))
     # Node 0 is our component root; query another unobserved node so both passes run.
     target = next(v for v in range(n - 1, 0, -1) if v not in observed)
     states = np.stack([rng.integers(0, cards[v], size=rows) for v in observed], axis=1).astype(np.int64)
@@ -243,7 +252,7 @@ def pgmpy_engines(spec):
     return engines, None
 
 
-def agrum_engine(spec):
+def agrum_engine(spec, engine="LazyPropagation"):
     try:
         try:
             import pyagrum as gum
@@ -258,13 +267,13 @@ def agrum_engine(spec):
         for p in ps:
             bn.addArc(spec.names[p], spec.names[v])
     for v, name in enumerate(spec.names):
-        ps = spec.parents[v]
-        table = spec.cpts[v].reshape(-1, spec.cards[v])
-        for r, config in enumerate(np.ndindex(*[spec.cards[p] for p in ps])):
-            bn.cpt(name)[{spec.names[p]: int(s) for p, s in zip(ps, config)}] = table[r].tolist()
+        # pyAgrum's array axes are its variable sequence reversed; ours are (parents..., self).
+        table = bn.cpt(name)
+        axes = [spec.names[p] for p in spec.parents[v]] + [name]
+        table[:] = np.ascontiguousarray(np.transpose(spec.cpts[v], [axes.index(a) for a in reversed(table.names)]))
     # Built once; the query variable is the only target; hard evidence on every observed variable,
     # changed only where the state differs from the previous query.
-    ie = gum.LazyPropagation(bn)
+    ie = getattr(gum, engine)(bn)
     target = bn.idFromName(spec.names[spec.target])
     ie.addTarget(target)
     observed = [bn.idFromName(spec.names[v]) for v in spec.observed]
@@ -280,7 +289,6 @@ def agrum_engine(spec):
                 last[k] = s
         ie.makeInference()
         return ie.posterior(target).toarray()
-
     return call, None
 
 
@@ -478,15 +486,127 @@ def bench_behavior_counts(cfg, rng):
     return table
 
 
+SCALING_TITLE = "large random polytrees (cards 2-4, <= 3 parents, 16 observed)"
+AGRUM_SCALE_TITLE = "large random polytree (16 observed) against pyAgrum"
+SCALING_OBSERVED = 16
+
+
+def median_row(network, engine, values, ratios, vs, unit, note=""):
+    return dict(network=network, engine=engine, us=float(np.median(values)), us_min=float(np.min(values)),
+                us_max=float(np.max(values)), ratio=float(np.median(ratios)), vs=vs, unit=unit, note=note)
+
+
+def bench_scaling(cfg, rng):
+    """Issue 18's large polytrees. Per n (random polytrees from polytree_spec: cards 2-4, at most 3
+    parents, 16 observed variables, a non-root target): in every block, built once in C++ from the
+    same plain data (build and compile, ns per variable), then the per-query API (set_evidence on
+    the 16 observed, belief), the batch (belief_batch) and a full pass (every variable's evidence
+    changed, then belief), each a C++ loop, ns per query per variable. Ratios pair by pair inside a
+    block: the per-query API against the batch (same rows), and every per-variable cost against
+    the smallest n's."""
+    sizes, build_only = list(cfg["scale_sizes"]), list(cfg["scale_build_only"])
+    specs = {n: polytree_spec(rng, cfg["scale_rows"], n=n, observed=SCALING_OBSERVED) for n in sizes + build_only}
+    nets, plain = {}, {}
+    for n, spec in specs.items():
+        plain[n] = (spec.cards, spec.parents, [np.ascontiguousarray(c, dtype=float).ravel() for c in spec.cpts])
+        if n in sizes:
+            net = spec.ours()
+            names = [spec.names[v] for v in spec.observed]
+            target = spec.names[spec.target]
+            query = net.query(target, names)
+            batch = query(spec.states)
+            single = []
+            for r in range(CHECK_ROWS):
+                for name, st in zip(names, spec.states[r]):
+                    net.set_evidence(name, int(st))
+                single.append(np.array(net.belief(target)))
+            net.clear_evidence()
+            if not np.max(np.abs(np.array(single) - batch[:CHECK_ROWS])) <= 1e-12:
+                raise SystemExit(f"answers differ at n = {n}: per-query API vs batch")
+            nets[n] = (net, target, names, spec.states)
+    samples = {}
+
+    def add(key, value):
+        samples.setdefault(key, []).append(value)
+
+    kinds = [(n, kind) for n in sizes + build_only for kind in ("build", "queries")]
+    for block in range(cfg["blocks"]):
+        for n, kind in (kinds if block % 2 == 0 else reversed(kinds)):
+            if kind == "build":
+                build, compile_ = _bench.time_network_build(*plain[n], 1)
+                add(("build", n), build)
+                add(("compile", n), compile_)
+            elif n in nets:
+                net, target, names, states = nets[n]
+                reps = cfg["scale_repeats"]
+                add(("single", n), _bench.time_single_queries(net, target, names, states, reps) / n)
+                add(("batch", n), _bench.time_batch_rows(net, target, names, states, reps) / n)
+                add(("full", n), _bench.time_full_passes(net, target, reps) / n)
+    labels = {"build": "build (add_variable, add_edge, set_cpt) per variable",
+              "compile": "compile per variable",
+              "single": "ours per-query API (C++) per variable",
+              "batch": "ours batch (C++) per row per variable",
+              "full": "full pass (every evidence changed) per variable"}
+    table = []
+    base = min(sizes)
+    for (kind, n), ts in samples.items():
+        engine = f"{labels[kind]}, n = {n:,}"
+        if kind == "single":
+            ratios, vs = [t / b for t, b in zip(ts, samples[("batch", n)])], f"ours batch (C++), n = {n:,}"
+        else:
+            ratios, vs = [t / b for t, b in zip(ts, samples[(kind, base)])], f"the same at n = {base:,}"
+        note = f"{np.median(ts) * n / 1e3:.3g} µs per query" if kind in ("single", "batch", "full") else ""
+        table.append(median_row(SCALING_TITLE, engine, ts, ratios, vs, "ns", note))
+    return table
+
+
+def bench_scaling_agrum(cfg, rng):
+    """Ours against pyAgrum on one random polytree of 10,000 variables (16 observed; fewer in --quick), every engine on
+    the same rows: ours per query from Python (a BeliefQuery call) and in C++ (the per-query API),
+    pyAgrum's LazyPropagation and ShaferShenoyInference as a competent user runs them (built once,
+    the target its only target, evidence changed only where it differs). Ratios against ours from
+    Python, pair by pair inside each block. Returns (rows, skipped)."""
+    n = cfg["scale_agrum_n"]
+    spec = polytree_spec(rng, cfg["scale_agrum_rows"], n=n, observed=SCALING_OBSERVED)
+    net = spec.ours()
+    names = [spec.names[v] for v in spec.observed]
+    target = spec.names[spec.target]
+    query = net.query(target, names)
+    reference = query(spec.states[:CHECK_ROWS])
+    notes, skipped = [], []
+    timed = [("ours, Python call", lambda: time_rows(query, spec.states)),
+             ("ours per-query API (C++)", lambda: _bench.time_single_queries(net, target, names, spec.states, cfg["scale_repeats"]) / 1e3)]
+    for engine in ("LazyPropagation", "ShaferShenoyInference"):
+        call, why = agrum_engine(spec, engine)
+        if call is None:
+            skipped.append(why)
+            break
+        check(f"pyAgrum {engine}", [call(r) for r in spec.states[:CHECK_ROWS]], reference, notes)
+        timed.append((f"pyAgrum {engine}", lambda call=call: time_rows(call, spec.states)))
+    samples = {label: [] for label, _ in timed}
+    for block in range(cfg["blocks"]):
+        for label, measure in (timed if block % 2 == 0 else reversed(timed)):
+            samples[label].append(measure())
+    ref = samples["ours, Python call"]
+    table = []
+    for label, ts in samples.items():
+        note = AGRUM_NOTE if label.startswith("pyAgrum") else ""
+        table.append(median_row(AGRUM_SCALE_TITLE, f"{label}, n = {n:,}", ts, [t / r for t, r in zip(ts, ref)],
+                                f"ours, Python call, n = {n:,}", "us", note))
+    return table, [f"{AGRUM_SCALE_TITLE}: {x}" for x in notes], skipped
+
+
 def print_table(table):
     print("| network | engine | median µs/query | ratio to ours (pair by pair) | ours = |")
     print("|---|---|---:|---:|---|")
     for row in table:
-        print(f"| {row['network']} | {row['engine']} | {row['us']:.4g} | {row['ratio']:.3g}× | {row['vs']} |")
+        unit = "" if row.get("unit", "us") == "us" else " " + row["unit"]
+        print(f"| {row['network']} | {row['engine']} | {row['us']:.4g}{unit} | {row['ratio']:.3g}× | {row['vs']} |")
 
 
 # The issue's targets: (network, engine or engine prefix, "us" or "ratio", bound, "<=" or ">="). A
-# prefix applies to every batch size ("ours, Python batch" -> "ours, Python batch, 20,000 rows", ...).
+# prefix applies to every batch size ("ours, Python batch" -> "ours, Python batch, 20,000 rows", ...)
+# and every n ("ours per-query API (C++) per variable" -> "..., n = 250", ...).
 TARGETS = [
     ("behavior (3 x 8 binary)", "ours, C++", "us", 0.1, "<="),
     ("behavior (3 x 8 binary)", "ours, Python call", "us", 1.0, "<="),
@@ -494,6 +614,11 @@ TARGETS = [
     ("behavior (3 x 8 binary)", "ours, Python batch", "us", 0.05, "<="),
     ("behavior (3 x 8 binary)", "numpy, batched (one-hot @ log-CPT)", "ratio", 5.0, ">="),
     ("20-node polytree", "ours, C++", "us", 10.0, "<="),
+    (SCALING_TITLE, "ours per-query API (C++) per variable", "ratio", 1.5, "<="),
+    (SCALING_TITLE, "build (add_variable, add_edge, set_cpt) per variable, n = 16,000", "ratio", 1.5, "<="),
+    (SCALING_TITLE, "full pass (every evidence changed) per variable, n = 16,000", "ratio", 1.5, "<="),
+    (AGRUM_SCALE_TITLE, "pyAgrum LazyPropagation, n = 10,000", "ratio", 20.0, ">="),
+    (AGRUM_SCALE_TITLE, "pyAgrum ShaferShenoyInference, n = 10,000", "ratio", 20.0, ">="),
     (PER_M_TITLE, "C++ batch, m = 8", "ratio", 1.0, "<="),
     (PER_M_TITLE, "C++ batch, m = 16", "ratio", 1.0, "<="),
     ("Python call overhead (3 behaviors x 8 binary sensors)", "PolicyLearner.posterior", "us", 0.3, "<="),
@@ -516,7 +641,8 @@ def print_targets(table):
             print(f"- target {network} / {engine} {key} {op} {bound}: not measured (engine skipped)")
         for row in rows:
             ok = row[key] <= bound if op == "<=" else row[key] >= bound
-            unit = "µs" if key == "us" else ("× m = 4 per row per behavior" if network == PER_M_TITLE else "× ours")
+            unit = row.get("unit", "µs") if key == "us" else ("× m = 4 per row per behavior" if network == PER_M_TITLE
+                                                               else "×" if network == SCALING_TITLE else "× ours")
             print(f"- target {network} / {row['engine']}: {row[key]:.4g} {unit} {op} {bound}: {'met' if ok else 'MISSED'}")
 
 
@@ -541,6 +667,11 @@ def main(argv=None):
             results["skipped"] += sorted(set(skipped) - set(results["skipped"]))
         results["table"] += bench_call_overhead(behavior, cfg)
         results["table"] += bench_behavior_counts(cfg, rng)
+        results["table"] += bench_scaling(cfg, rng)
+        table, notes, skipped = bench_scaling_agrum(cfg, rng)
+        results["table"] += table
+        results["notes"] += notes
+        results["skipped"] += sorted(set(skipped) - set(results["skipped"]))
     results["notes"].append(f"numpy: {blas_note}")
     print(f"# belief network benchmark ({results['mode']} mode, {cfg['blocks']} blocks)")
     print_table(results["table"])
@@ -562,11 +693,12 @@ def protocol_rows(results) -> list[dict]:
         text = meets = None
         if target:
             key, bound, op = target
-            unit = "us" if key == "us" else ("x m = 4, per row per behavior" if r["network"] == PER_M_TITLE else "x ours")
+            unit = r.get("unit", "us") if key == "us" else ("x m = 4, per row per behavior" if r["network"] == PER_M_TITLE
+                                                             else "x" if r["network"] == SCALING_TITLE else "x ours")
             text = f"{op} {bound:g} {unit}"
             meets = r[key] <= bound if op == "<=" else r[key] >= bound
         benchmark = r["network"] if r["network"].startswith("Python call") else f"belief network: {r['network']}"
-        rows.append(row(benchmark, r["engine"], "us", [r["us_min"], r["us"], r["us_max"]],
+        rows.append(row(benchmark, r["engine"], r.get("unit", "us"), [r["us_min"], r["us"], r["us_max"]],
                         ratio_to_ours=r["ratio"], target=text, meets_target=meets,
                         note="; ".join(filter(None, [r["note"], f"ratio against {r['vs']}"]))))
     for why in results["skipped"]:

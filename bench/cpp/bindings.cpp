@@ -64,4 +64,19 @@ PYBIND11_MODULE(_bench, m) {
         },
         "net"_a, "target"_a, "observed"_a, "states"_a, "repeats"_a,
         "Mean ns per row of belief_batch over all rows (no Python in the loop).");
+  m.def("time_network_build",
+        [](const std::vector<int>& cards, const std::vector<std::vector<int>>& parents,
+           const std::vector<std::vector<double>>& cpts, int repeats) {
+          py::gil_scoped_release release;
+          return time_network_build(cards, parents, cpts, repeats);
+        },
+        "cards"_a, "parents"_a, "cpts"_a, "repeats"_a,
+        "(build, compile): mean ns per variable of building the network from plain data (add_variable, "
+        "add_edge, set_cpt with C-order values) and of compile(), timed inside C++.");
+  m.def("time_full_passes",
+        [](BeliefNetwork& net, const std::string& target, int repeats) {
+          return time_full_passes(net, net.index(target), repeats);
+        },
+        "net"_a, "target"_a, "repeats"_a,
+        "Mean ns per belief(target) after every variable's evidence changed (every message recomputed).");
 }

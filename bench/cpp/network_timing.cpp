@@ -1,6 +1,7 @@
 // Timing loop for the benchmark: the C++ cost of one query, without any Python in between.
 #include <chrono>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "network_timing.hpp"
@@ -43,6 +44,60 @@ double time_batch_rows(BeliefNetwork& net, const BeliefQuery& query, const std::
   }
   const auto stop = std::chrono::steady_clock::now();
   return std::chrono::duration<double, std::nano>(stop - start).count() / (double(rows) * repeats);
+}
+
+std::pair<double, double> time_network_build(const std::vector<int>& cards,
+                                             const std::vector<std::vector<int>>& parents,
+                                             const std::vector<std::vector<double>>& cpts, int repeats) {
+  const size_t n = cards.size();
+  if (repeats < 1 || n == 0 || parents.size() != n || cpts.size() != n) {
+    throw std::invalid_argument("time_network_build: cards, parents and cpts need one entry per variable, repeats >= 1");
+  }
+  std::vector<std::string> names(n);
+  std::vector<std::vector<int>> shapes(n);
+  for (size_t v = 0; v < n; ++v) {
+    names[v] = "X" + std::to_string(v);
+    for (int p : parents[v]) shapes[v].push_back(cards.at(p));
+    shapes[v].push_back(cards[v]);
+  }
+  double build = 0.0, compile = 0.0;
+  volatile int sink = 0;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const auto start = std::chrono::steady_clock::now();
+    BeliefNetwork net;
+    for (size_t v = 0; v < n; ++v) net.add_variable(names[v], cards[v]);
+    for (size_t v = 0; v < n; ++v) {
+      for (int p : parents[v]) net.add_edge(names[p], names[v]);
+    }
+    for (size_t v = 0; v < n; ++v) net.set_cpt(names[v], shapes[v], cpts[v].data());
+    const auto built = std::chrono::steady_clock::now();
+    net.compile();
+    const auto stop = std::chrono::steady_clock::now();
+    sink = sink + net.size();
+    build += std::chrono::duration<double, std::nano>(built - start).count();
+    compile += std::chrono::duration<double, std::nano>(stop - built).count();
+  }
+  return {build / (double(n) * repeats), compile / (double(n) * repeats)};
+}
+
+double time_full_passes(BeliefNetwork& net, int target, int repeats) {
+  if (repeats < 1) throw std::invalid_argument("time_full_passes: repeats must be >= 1");
+  net.compile();
+  net.clear_evidence();
+  std::vector<Eigen::VectorXd> ones;
+  for (int v = 0; v < net.size(); ++v) ones.push_back(Eigen::VectorXd::Ones(net.cardinality(v)));
+  volatile double sink = 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (int v = 0; v < net.size(); ++v) {
+      if (rep % 2 == 0) net.set_likelihood(v, ones[v]);
+      else net.clear_evidence(v);
+    }
+    sink = sink + net.belief(target)[0];
+  }
+  const auto stop = std::chrono::steady_clock::now();
+  net.clear_evidence();
+  return std::chrono::duration<double, std::nano>(stop - start).count() / repeats;
 }
 
 }  // namespace rapidadapt
