@@ -571,3 +571,61 @@ def test_a_network_still_being_built_pickles_too():
     np.testing.assert_array_equal(copy.cpt("A"), [0.2, 0.3, 0.5])
     with pytest.raises(ValueError, match="no CPT set for 'B'"):
         copy.compile()
+
+
+def test_a_2000_node_polytree_agrees_across_paths_and_with_enumeration():
+    """A 2,000-node random polytree (cards 2-4, at most 3 parents) beside a 6-node component: the
+    incremental per-query path (set_evidence, belief), the batch (BeliefQuery), a pickled copy
+    (compiled afresh) and, for the small component, enumeration agree; every belief sums to one."""
+    import pickle
+    rng = np.random.default_rng(2000)
+    big, small = 2000, 6
+    n = big + small
+    cards = [int(c) for c in rng.integers(2, 5, size=n)]
+    parents = [[] for _ in range(n)]
+    for first, size in ((0, big), (big, small)):
+        for i in range(first + 1, first + size):
+            j = int(rng.integers(first, i))
+            if rng.random() < 0.6 and len(parents[j]) < 3:
+                parents[j].append(i)
+            else:
+                parents[i].append(j)
+    cpts = [random_cpt(rng, tuple(cards[p] for p in parents[v]) + (cards[v],), zeros=0.0) for v in range(n)]
+    net = ra.BeliefNetwork()
+    for v in range(n):
+        net.add_variable(f"v{v}", cards[v])
+    for v in range(n):
+        for p in parents[v]:
+            net.add_edge(f"v{p}", f"v{v}")
+    for v in range(n):
+        net.set_cpt(f"v{v}", cpts[v])
+    observed = sorted(int(v) for v in rng.choice(big, size=20, replace=False))
+    targets = [int(v) for v in rng.choice([v for v in range(big) if v not in observed], size=4, replace=False)]
+    states = np.stack([rng.integers(-1, cards[v], size=12) for v in observed], axis=1)
+    soft = rng.random(cards[big + 4]) + 0.1
+    net.set_evidence(f"v{big + 1}", 1)
+    net.set_likelihood(f"v{big + 4}", soft)
+    for t in targets:
+        batch = net.query(f"v{t}", [f"v{v}" for v in observed])(states)
+        for r, row in enumerate(states):
+            for v, s in zip(observed, row):
+                if s < 0:
+                    net.clear_evidence(f"v{v}")
+                else:
+                    net.set_evidence(f"v{v}", int(s))
+            single = net.belief(f"v{t}")
+            np.testing.assert_allclose(single, batch[r], rtol=0, atol=1e-12)
+            assert abs(single.sum() - 1.0) <= 1e-12
+    copy = pickle.loads(pickle.dumps(net))
+    for v in list(range(0, n, 37)) + targets:
+        assert np.array_equal(copy.belief(f"v{v}"), net.belief(f"v{v}"))
+        assert abs(net.belief(f"v{v}").sum() - 1.0) <= 1e-12
+    sub = list(range(big, n))
+    evidence = [np.ones(cards[v]) for v in sub]
+    evidence[1], evidence[4] = np.eye(cards[big + 1])[1], soft
+    local = {v: i for i, v in enumerate(sub)}
+    marginals, total = enumerate_marginals([cards[v] for v in sub], [[local[p] for p in parents[v]] for v in sub],
+                                           [cpts[v] for v in sub], evidence)
+    assert total > 0
+    for i, v in enumerate(sub):
+        np.testing.assert_allclose(net.belief(f"v{v}"), marginals[i], rtol=0, atol=1e-10)
