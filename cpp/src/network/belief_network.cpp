@@ -60,16 +60,15 @@ int BeliefNetwork::index(const std::string& name) const {
 
 int BeliefNetwork::add_variable(const std::string& name, int card) {
   if (name.empty()) fail("variable name must be a non-empty string");
-  if (by_name_.count(name)) fail("duplicate variable name '" + name + "'; names must be unique");
   if (card < 1 || card > kMaxCard) {
     fail("cardinality of '" + name + "' must be between 1 and " + std::to_string(kMaxCard) +
          ", got " + std::to_string(card));
   }
+  if (!by_name_.emplace(name, size()).second) fail("duplicate variable name '" + name + "'; names must be unique");
   Node n;
   n.name = name;
   n.card = card;
   nodes_.push_back(std::move(n));
-  by_name_[name] = size() - 1;
   kind_.push_back(kNone);
   state_.push_back(-1);
   soft_.push_back(Eigen::VectorXd::Ones(card));
@@ -150,21 +149,26 @@ const CptMatrix& BeliefNetwork::cpt(int var) const {
 }
 
 // Shape and values of one CPT: the shape must follow the current parents, every row a distribution.
+// "A, B": the parents' names in edge order, for error messages.
+std::string BeliefNetwork::parents_text(int var) const {
+  std::string text;
+  for (int p : nodes_[var].parents) text += (text.empty() ? "" : ", ") + nodes_[p].name;
+  return text;
+}
+
+// The texts are built only for an error: compile() checks every CPT, and building stays linear.
 void BeliefNetwork::check_cpt(int var) const {
   const Node& n = nodes_[var];
-  const std::vector<int> shape = cpt_shape(var);
-  std::string parents_text;
-  for (int p : n.parents) parents_text += (parents_text.empty() ? "" : ", ") + nodes_[p].name;
   if (n.cpt.size() == 0) {
-    fail("no CPT set for '" + n.name + "'; expected shape " + shape_text(shape) +
-         (n.parents.empty() ? " (its prior)" : " (parents " + parents_text + ", then the child)"));
+    fail("no CPT set for '" + n.name + "'; expected shape " + shape_text(cpt_shape(var)) +
+         (n.parents.empty() ? " (its prior)" : " (parents " + parents_text(var) + ", then the child)"));
   }
   Eigen::Index rows = 1;
   for (int p : n.parents) rows *= nodes_[p].card;
   if (n.cpt.rows() != rows || n.cpt.cols() != n.card) {
     fail("CPT of '" + n.name + "' has " + std::to_string(n.cpt.rows()) + " x " +
-         std::to_string(n.cpt.cols()) + " entries; expected shape " + shape_text(shape) +
-         (n.parents.empty() ? "" : " (parents " + parents_text + " in edge order, then the child)"));
+         std::to_string(n.cpt.cols()) + " entries; expected shape " + shape_text(cpt_shape(var)) +
+         (n.parents.empty() ? "" : " (parents " + parents_text(var) + " in edge order, then the child)"));
   }
   for (Eigen::Index r = 0; r < rows; ++r) {
     double sum = 0.0;
@@ -205,7 +209,7 @@ void BeliefNetwork::set_cpt(const std::string& name, const CptMatrix& table) {
     // Same shape as compiled (check_cpt follows the current parents): refresh both copies.
     const Slot& s = slots_[pos_[var]];
     Eigen::Map<CptMatrix>(buf_.data() + s.cpt, s.rows, n.card) = n.cpt;
-    Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, n.card, s.rows) = n.cpt.transpose();
+    if (naive_bayes_) Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, n.card, s.rows) = n.cpt.transpose();
     changed(var);
   }
 }
@@ -215,12 +219,10 @@ void BeliefNetwork::set_cpt(const std::string& name, const std::vector<int>& sha
   const int var = index(name);
   const std::vector<int> expected = cpt_shape(var);
   if (shape != expected) {
-    std::string parents_text;
-    for (int p : nodes_[var].parents) parents_text += (parents_text.empty() ? "" : ", ") + nodes_[p].name;
     fail("CPT of '" + name + "' has shape " + shape_text(shape) + "; expected " +
          shape_text(expected) +
-         (parents_text.empty() ? " (its prior)"
-                               : " (parents " + parents_text + " in edge order, then the child)"));
+         (nodes_[var].parents.empty() ? " (its prior)"
+                                      : " (parents " + parents_text(var) + " in edge order, then the child)"));
   }
   Eigen::Index rows = 1;
   for (size_t i = 0; i + 1 < shape.size(); ++i) rows *= shape[i];
@@ -268,29 +270,27 @@ void BeliefNetwork::build_schedule() {
       const int xp = head++;
       const int x = slots_[xp].var;
       const Node& nx = nodes_[x];
-      for (size_t i = 0; i < nx.parents.size(); ++i) {  // x's parent u: x is u's child
-        const int u = nx.parents[i];
-        if (pos_[u] >= 0) continue;
-        Slot& s = slots_[count];
-        s.var = u;
-        s.comp = comps;
-        s.tree = xp;
-        s.up_child = static_cast<int>(std::find(nodes_[u].children.begin(), nodes_[u].children.end(), x) -
-                                      nodes_[u].children.begin());
-        s.down_slot = static_cast<int>(i);
-        pos_[u] = count++;
-      }
-      for (size_t j = 0; j < nx.children.size(); ++j) {  // x's child y: x is y's parent
-        const int y = nx.children[j];
-        if (pos_[y] >= 0) continue;
+      // A neighbour y not placed yet gets the next position, with x as its tree neighbour.
+      const auto place = [&](int y, int up_parent, int up_child, int down_slot) {
         Slot& s = slots_[count];
         s.var = y;
         s.comp = comps;
         s.tree = xp;
-        s.up_parent = static_cast<int>(std::find(nodes_[y].parents.begin(), nodes_[y].parents.end(), x) -
-                                       nodes_[y].parents.begin());
-        s.down_slot = static_cast<int>(j);
+        s.up_parent = up_parent;
+        s.up_child = up_child;
+        s.down_slot = down_slot;
         pos_[y] = count++;
+      };
+      const auto slot_of = [](const std::vector<int>& list, int v) {
+        return static_cast<int>(std::find(list.begin(), list.end(), v) - list.begin());
+      };
+      for (size_t i = 0; i < nx.parents.size(); ++i) {  // x's parent u: x is u's child
+        const int u = nx.parents[i];
+        if (pos_[u] < 0) place(u, -1, slot_of(nodes_[u].children, x), static_cast<int>(i));
+      }
+      for (size_t j = 0; j < nx.children.size(); ++j) {  // x's child y: x is y's parent
+        const int y = nx.children[j];
+        if (pos_[y] < 0) place(y, slot_of(nodes_[y].parents, x), -1, static_cast<int>(j));
       }
     }
     ++comps;
@@ -302,8 +302,9 @@ void BeliefNetwork::build_schedule() {
 }
 
 // One buffer for every number a query touches, in position order: per variable its evidence,
-// lambda, pi, Bel, row weights, CPT (row-major) and CPT^T, then the two messages of the edge to
-// its tree neighbour (every edge of a polytree is a tree edge: the later end holds it).
+// lambda, pi, Bel, row weights, CPT (row-major; CPT^T too in a naive-Bayes network, for the fast
+// path), then the two messages of the edge to its tree neighbour (every edge of a polytree is a
+// tree edge: the later end holds it).
 void BeliefNetwork::allocate() {
   const int n = size();
   Eigen::Index doubles = 0, ints = 0, links = 0;
@@ -322,7 +323,7 @@ void BeliefNetwork::allocate() {
     s.bel = doubles; doubles += c;
     s.row_weight = doubles; doubles += s.rows;
     s.cpt = doubles; doubles += Eigen::Index(s.rows) * c;
-    s.cpt_t = doubles; doubles += Eigen::Index(s.rows) * c;
+    if (naive_bayes_) { s.cpt_t = doubles; doubles += Eigen::Index(s.rows) * c; }  // the fast path's columns
     if (s.tree >= 0) {  // the edge's parent is this variable (up_child) or the tree neighbour
       const int edge_card = s.up_child >= 0 ? c : slots_[s.tree].card;
       edge_pi[x] = doubles; doubles += edge_card;
@@ -361,7 +362,7 @@ void BeliefNetwork::allocate() {
     const Slot& s = slots_[x];
     const Node& nv = nodes_[s.var];
     Eigen::Map<CptMatrix>(buf_.data() + s.cpt, s.rows, s.card) = nv.cpt;
-    Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, s.card, s.rows) = nv.cpt.transpose();
+    if (naive_bayes_) Eigen::Map<CptMatrix>(buf_.data() + s.cpt_t, s.card, s.rows) = nv.cpt.transpose();
     // Row r's parent states, first parent slowest (C order).
     const int k = s.parents;
     for (int r = 0; k > 3 && r < s.rows; ++r) {
@@ -406,7 +407,8 @@ void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::Vector
   }
 }
 
-// Hard evidence (kHard) or none (kNone) without the range checks: the batch's rows.
+// A new evidence kind without the range checks (the batch's rows; kSoft: back to the vector kept
+// in soft_), marked changed only when it differs.
 void BeliefNetwork::set_state(int var, EvidenceKind kind, int state) {
   if (kind == kNone) state = -1;
   if (kind_[var] == kind && state_[var] == state) return;

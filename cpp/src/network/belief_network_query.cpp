@@ -240,15 +240,7 @@ void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* s
 void BeliefNetwork::restore_observed(const BeliefQuery& query) {
   for (size_t j = 0; j < query.observed.size(); ++j) {
     const int v = query.observed[j];
-    const auto kind = static_cast<EvidenceKind>(saved_[2 * j]);
-    const int state = saved_[2 * j + 1];
-    if (kind_[v] == kind && state_[v] == state) continue;
-    kind_[v] = kind;
-    state_[v] = state;
-    if (compiled_) {
-      write_evidence(v);
-      changed(v);
-    }
+    set_state(v, static_cast<EvidenceKind>(saved_[2 * j]), saved_[2 * j + 1]);
   }
 }
 

@@ -150,7 +150,8 @@ class BeliefNetwork {
     int up_child = -1;   // the tree neighbour's index among this variable's children, or -1
     int down_slot = -1;  // this variable's index among the tree neighbour's children or parents
     int comp = 0;        // component id
-    // Offsets into buf_ (row-major CPT and its transpose included) and into links_ / ints_.
+    // Offsets into buf_ (the row-major CPT; its transpose only in a naive-Bayes network) and into
+    // links_ / ints_.
     Eigen::Index evidence = 0, lambda = 0, pi = 0, bel = 0, row_weight = 0, cpt = 0, cpt_t = 0;
     Eigen::Index links = 0;       // parents, then children: one Link each
     Eigen::Index row_states = 0;  // into ints_: rows x parents (more than three parents only)
@@ -173,6 +174,7 @@ class BeliefNetwork {
   void invalidate_structure();
   void ensure_compiled() { if (!compiled_) compile(); }
   void check_cpt(int var) const;
+  std::string parents_text(int var) const;
   bool reachable(int from, int to, bool directed) const;  // BFS: only to word a rejected edge
   int find_set(int var);                                   // union-find root of var's component
   void build_schedule();
@@ -199,7 +201,7 @@ class BeliefNetwork {
       y = slots_[y].tree;
     }
   }
-  void set_state(int var, EvidenceKind kind, int state);  // hard or none, with changed()
+  void set_state(int var, EvidenceKind kind, int state);  // unchecked, changed() when it differs
   void check_zero(int x, double total) const;
 
   // Message passing (belief_network_messages.cpp); x is a position.
