@@ -6,7 +6,8 @@
 // - Variables have a name (unique, non-empty) and a cardinality >= 1; states are 0..card-1.
 // - Edges are directed parent -> child. A node may have any number of parents; the graph must be a
 //   polytree (a forest when directions are ignored): add_edge rejects an edge that would close a
-//   directed cycle or an undirected loop.
+//   directed cycle or an undirected loop, in near-constant time (a union-find over the
+//   components; a breadth-first search only words the error of a rejected edge).
 // - The CPT of a variable with parents U1..Uk (in edge-insertion order) and cardinality c has the
 //   shape (card U1, ..., card Uk, c): the last axis is the child and every row is a distribution
 //   (Eq. 3.1). As a matrix it has prod(card Ui) rows, the first parent varying slowest (numpy's C
