@@ -5,9 +5,9 @@ Networks (same for every engine, same evidence, answers checked equal before tim
   behavior  the naive-Bayes behavior network of the thesis: B (3 behaviors) -> S1..S8 (binary),
             every sensor observed, query Bel(B).
   polytree  a 20-node random polytree (cardinalities 2-4, up to 3 parents, fixed seed), 8 variables
-            observed, query Bel of a variable that is not the network's root: the C++ per-query
-            API (set_evidence, belief) then runs both passes and makes every belief current; a
-            query object (Python call and batch) runs one pass towards its target.
+            observed, query Bel of a variable that is not the network's root: the upward messages
+            from the changed variables to the root, then the downward ones from the root to the
+            target (the per-query API, the Python call and the batch run the same engine).
 Engines: ours in C++ (per-query API, loop inside C++), ours from Python (one call per query, and one
 batch call), plain numpy (per query and batched), pgmpy (BeliefPropagation, VariableElimination) and
 pyAgrum (LazyPropagation) when importable. Each alternative is used the way a competent user would:
@@ -136,7 +136,7 @@ def polytree_spec(rng, rows, n=20, observed=8):
     names = [f"X{v}" for v in range(n)]
     cpts = [random_rows(rng, tuple(cards[p] for p in parents[v]) + (cards[v],)) for v in range(n)]
     observed = sorted(int(v) for v in rng.choice(np.arange(1, n), size=observed, replace=False))
-    # Node 0 is our component root; query another unobserved node so both passes run.
+    # Node 0 is our component root; query another unobserved node so the downward path runs too.
     target = next(v for v in range(n - 1, 0, -1) if v not in observed)
     states = np.stack([rng.integers(0, cards[v], size=rows) for v in observed], axis=1).astype(np.int64)
     return Spec(names, cards, parents, cpts, target, observed, states)
