@@ -231,6 +231,7 @@ int StateLearner::take_slot(std::int64_t key) {
       newest_[at(slot, q)] = -1;
       born_[at(slot, q)] = -1;
     }
+    ++labels_version_;
   }
   keys_[slot] = key;
   decode(key, &slot_states_[static_cast<std::size_t>(slot) * sensor_states_.size()]);
@@ -292,6 +293,7 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
     stores_[cell].clear();
     labels_[cell] = newest_[cell] = -1;
     born_[cell] = -1;
+    ++labels_version_;
   } else if (before >= 0 && before != b) {
     if (note_contradiction(k)) declare_change(-1);
   } else if (before < 0) {
@@ -321,7 +323,8 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
   const Verdict v = store.offer(b);
   stored_ += store.total() - total_before;
   newest_[learn] = b;
-  labels_[learn] = compute_label(learn);
+  const int label = compute_label(learn);
+  if (label != labels_[learn]) labels_[learn] = label, ++labels_version_;
   mode_active_[current_] = tick_;
   for (Verdict& s : verdict_.sensors) s = v;
   return verdict_;
@@ -435,6 +438,7 @@ void StateLearner::declare_change(int hinted) {
         if (labels_[from] < 0) continue;
         std::swap(stores_[from], stores_[to]);
         labels_[to] = labels_[from];
+        ++labels_version_;
         newest_[to] = newest_[from];
         born_[to] = born_[from];
       }
@@ -476,6 +480,7 @@ void StateLearner::clear_mode(int mode) {
     labels_[cell] = -1;
     newest_[cell] = -1;
     born_[cell] = -1;
+    ++labels_version_;
   }
   scores_[2 * static_cast<std::size_t>(mode)] = scores_[2 * static_cast<std::size_t>(mode) + 1] = 1.0;
   mode_left_[mode] = -1;
@@ -500,10 +505,14 @@ double StateLearner::nearest_votes(const int* states, int mode, int q, Eigen::Ve
   const bool mirrored = !mirror.empty();
   double* dist = level_distance_[q].data();  // dist[offset_i + v]: sensor i at v against the query's s_i
   if (config_.distance == StateDistance::vdm) {
-    // Label counts per (sensor, state, behavior) of the mode's labelled states (and their mirror images).
+    // Label counts per (sensor, state, behavior) of the mode's labelled states (and their mirror
+    // images), recounted only when a label changed since they were counted for this mode.
     double* counts = level_counts_[q].data();
-    std::fill(level_counts_[q].begin(), level_counts_[q].end(), 0.0);
-    for (int s = 0; s < used_; ++s) {
+    const bool counted = counted_mode_[q] == mode && counted_version_[q] == labels_version_;
+    if (!counted) std::fill(level_counts_[q].begin(), level_counts_[q].end(), 0.0);
+    counted_mode_[q] = mode;
+    counted_version_[q] = labels_version_;
+    for (int s = 0; !counted && s < used_; ++s) {
       const int l = labels_[at(s, mode)];
       if (l < 0) continue;
       const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
@@ -815,6 +824,7 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
       l.born_[cell] = c.contains("born") ? strict_value<std::int64_t>(c.at("born"), "born") : 0;
       if (l.born_[cell] < -1 || l.born_[cell] > l.tick_) throw bad("a cell's born observation must be in [-1, tick]");
       l.labels_[cell] = l.compute_label(cell);
+      ++l.labels_version_;
     }
   }
   const json& ring = j.at("ring");

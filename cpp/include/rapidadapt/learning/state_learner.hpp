@@ -232,6 +232,11 @@ class StateLearner final : public Learner {
   // and every slot's distance (plain, mirrored).
   std::vector<int> state_offset_;
   mutable std::vector<double> level_counts_[2], level_distance_[2], slot_distance_[2], mirror_distance_[2];
+  // The vdm's counts of set q are those of mode counted_mode_[q] at labels_version_ counted_version_[q];
+  // every change of a label anywhere bumps labels_version_.
+  std::uint64_t labels_version_ = 0;
+  mutable std::uint64_t counted_version_[2] = {0, 0};
+  mutable int counted_mode_[2] = {-1, -1};
   mutable Eigen::VectorXd belief_;                        // scratch for act() and observe()
   LearnerVerdict verdict_;
 };
