@@ -4,7 +4,7 @@ reported ones (design.md §4.11, "Choosing the generalizer").
 The policy scenarios' generalizer (distance "vdm", the left-right mirror, temperature 0) was chosen
 on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt reproduce policy-dynamic`). This script
 reruns both: for every variant, the figures of issue 12 over the seeds, median [min, max]. A run
-is a few seconds; both seed sets, six variants, about three minutes on two cores.
+is a few seconds; both seed sets, six variants, about 40 s on an idle two-core machine.
 
     python docs/generalizer_sweep.py                        # prints both tables
     python docs/generalizer_sweep.py --write docs/generalizer-sweep.md
