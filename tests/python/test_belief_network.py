@@ -448,6 +448,15 @@ def test_small_and_disconnected_networks():
         net.belief("coin")
 
 
+def _per_query_belief(net, names, row):
+    """Bel(B) through the per-query path: the row's evidence set one variable at a time (-1: none)."""
+    net.clear_evidence()
+    for name, state in zip(names, row):
+        if state >= 0:
+            net.set_evidence(name, int(state))
+    return net.belief("B")
+
+
 @pytest.mark.parametrize("sensors", [900, 1024, 10_000])
 def test_batched_naive_bayes_with_thousands_of_sensors(sensors):
     """The batch path rescales (and falls back to log space), so thousands of sensors give the
@@ -476,11 +485,7 @@ def test_batched_naive_bayes_with_thousands_of_sensors(sensors):
     np.testing.assert_allclose(bel, expected, rtol=1e-9, atol=1e-15)
     if sensors <= 1024:  # the per-query path (evidence set one variable at a time) agrees too
         for r in range(2):
-            net.clear_evidence()
-            for name, state in zip(names, states[r]):
-                if state >= 0:
-                    net.set_evidence(name, int(state))
-            np.testing.assert_allclose(net.belief("B"), bel[r], rtol=1e-9, atol=1e-15)
+            np.testing.assert_allclose(_per_query_belief(net, names, states[r]), bel[r], rtol=1e-9, atol=1e-15)
 
 
 @pytest.mark.parametrize("m", range(2, 17))
@@ -509,11 +514,7 @@ def test_batched_naive_bayes_for_any_behavior_count(m):
         np.testing.assert_allclose(bel, expected, rtol=1e-10, atol=1e-15)
         if sensors <= 500:
             for r in range(3):
-                net.clear_evidence()
-                for name, state in zip(names, states[r]):
-                    if state >= 0:
-                        net.set_evidence(name, int(state))
-                np.testing.assert_allclose(net.belief("B"), bel[r], rtol=1e-11, atol=1e-15)
+                np.testing.assert_allclose(_per_query_belief(net, names, states[r]), bel[r], rtol=1e-11, atol=1e-15)
 
 
 def test_batched_naive_bayes_tiny_factors_fall_back_to_log_space():
