@@ -4,7 +4,8 @@ One demonstration stream, recorded from a policy_dynamic run (seed 1: 180 s of t
 ticks over the 8 sensors' 3 levels), is given to a fresh learner of each kind. Timed in C++ (one
 batch call, no Python per tick): observe + posterior per tick (observe_batch), and posterior
 alone (posterior_batch, the robot's own choice), for the state learner as the policy scenarios
-configure it (the vdm distance and the mirror) and with the library's default levels distance. The
+configure it (the tree generalizer with the mirror, no mapped expert), as they did before (the vdm
+distance, the mirror, the mapped expert) and with the library's defaults (levels distance). The
 ratio is StateLearner / PolicyLearner, in the same run, blocks interleaved; plus the full control tick (world + learner + teacher + log, ControlLoop in C++) of
 policy_dynamic with either learner."""
 from __future__ import annotations
@@ -33,17 +34,24 @@ def stream(seconds: float) -> tuple[np.ndarray, np.ndarray]:
             np.ascontiguousarray(np.asarray(log["demonstrated"], dtype=np.int32)[taught]))
 
 
-SCENARIO = "StateLearner (scenario: vdm + mirror)"
+SCENARIO = "StateLearner (scenario: tree + mirror)"
+VDM = "StateLearner (vdm + mirror, session 4)"
 LEVELS = "StateLearner (levels)"
+# The learner options of each variant, over the scenario's own learner entry.
+VARIANT_OPTIONS = {SCENARIO: {}, VDM: {"generalizer": "nearest", "distance": "vdm", "mapped_expert": True},
+                   LEVELS: {"generalizer": "nearest", "distance": "levels", "mirror": [], "mapped_expert": True}}
+
+
+def state_config(options: dict) -> ra.StateLearnerConfig:
+    own = {**load_spec("policy_dynamic")["learner"], **options}
+    return ra.StateLearnerConfig(change_states=own["change_states"], distance=own["distance"], mirror=own["mirror"],
+                                 generalizer=own["generalizer"], mapped_expert=own["mapped_expert"])
 
 
 def learners():
-    own = load_spec("policy_dynamic")["learner"]
-    scenario = ra.StateLearnerConfig(change_states=own["change_states"], distance=own["distance"], mirror=own["mirror"])
-    return {SCENARIO: lambda: ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(), scenario),
-            LEVELS: lambda: ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(),
-                                            ra.StateLearnerConfig(change_states=own["change_states"])),
-            "PolicyLearner": lambda: ra.PolicyLearner(3, [3] * 8)}
+    made = {name: (lambda c=state_config(o): ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(), c))
+            for name, o in VARIANT_OPTIONS.items()}
+    return {**made, "PolicyLearner": lambda: ra.PolicyLearner(3, [3] * 8)}
 
 
 def time_learner(make, states, b, what: str) -> float:
@@ -61,8 +69,8 @@ def time_learner(make, states, b, what: str) -> float:
 def full_tick_us(kind: str, seconds: float) -> float:
     spec = load_spec("policy_dynamic")
     spec["duration_s"] = seconds
-    if kind == "levels":
-        spec["learner"].update(distance="levels", mirror=[])
+    if kind in VARIANT_OPTIONS:
+        spec["learner"].update(VARIANT_OPTIONS[kind])
     elif kind == "policy":
         spec["learner"] = {"kind": kind, "behaviors": 3, "rule": spec["learner"]["rule"]}
     loop = ra.Scenario.from_json(json.dumps(spec)).loop
@@ -90,7 +98,7 @@ def main() -> None:
                 note = f"{name.split(' (')[0]} / PolicyLearner = {ratio(median(values), median(samples['PolicyLearner'])):.2f} in this run"
             rows.append(row(f"policy learner cost, {label} (policy_dynamic stream, {len(b)} ticks)", name, "ns", values,
                             ratio_to_ours=r if name == "PolicyLearner" else None, note=note))
-    kinds = {"state": SCENARIO, "levels": LEVELS, "policy": "PolicyLearner"}
+    kinds = {SCENARIO: SCENARIO, VDM: VDM, LEVELS: LEVELS, "policy": "PolicyLearner"}
     full: dict[str, list[float]] = {kind: [] for kind in kinds}
     for _ in range(blocks):
         for kind in kinds:

@@ -460,19 +460,28 @@ void bind_state_learner(py::module_& m) {
                                  "labels, so sensors that do not tell the behaviors apart add nothing), temperature (0: only the "
                                  "nearest states vote; t > 0: every labelled state votes exp(-t (d - d_min))) and mirror (empty: "
                                  "none; else mirror[b] is behavior b seen in a left-right mirror, e.g. [0, 2, 1] for forward, "
-                                 "left, right, and every labelled state also votes mirrored: sensors reversed, label mirrored).")
+                                 "left, right, and every labelled state also votes mirrored: sensors reversed, label mirrored). generalizer "
+                                 "'tree' puts a classification tree over the splits s_i <= v in place of the nearest states "
+                                 "(CART, Gini, grown to pure leaves; the labelled states of the query's leaf vote), with "
+                                 "distance 'levels' and temperature 0. mapped_expert: the second expert (the previous mode's "
+                                 "label through the map of labels between the modes) competes with the first; False: the "
+                                 "first always answers.")
       .def(py::init([](int capacity, int change_states, int change_window, int modes, int recall_states, int merge_states,
-                       const std::string& distance, double temperature, std::vector<int> mirror) {
+                       const std::string& distance, double temperature, std::vector<int> mirror, const std::string& generalizer,
+                       bool mapped_expert) {
              StateLearnerConfig c{capacity, change_states, change_window, modes, recall_states, merge_states};
              c.distance = distance_from_name(distance);
              c.temperature = temperature;
              c.mirror = std::move(mirror);
+             c.generalizer = generalizer_from_name(generalizer);
+             c.mapped_expert = mapped_expert;
              c.validate();
              return c;
            }),
            py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200, py::arg("modes") = 4,
            py::arg("recall_states") = 2, py::arg("merge_states") = 8, py::arg("distance") = "levels", py::arg("temperature") = 0.0,
-           py::arg("mirror") = std::vector<int>{})
+           py::arg("mirror") = std::vector<int>{}, py::arg("generalizer") = "nearest",
+           py::arg("mapped_expert") = true)
       .def_readonly("capacity", &StateLearnerConfig::capacity, "States held at most.")
       .def_readonly("change_states", &StateLearnerConfig::change_states,
                     "Distinct contradicted states that declare a policy change.")
@@ -487,18 +496,28 @@ void bind_state_learner(py::module_& m) {
       .def_readonly("temperature", &StateLearnerConfig::temperature,
                     "Vote weight exp(-temperature (d - d_min)); 0: only the nearest states vote.")
       .def_readonly("mirror", &StateLearnerConfig::mirror, "Behavior b in a left-right mirror is mirror[b]; empty: no mirror.")
+      .def_property_readonly("generalizer", [](const StateLearnerConfig& c) { return std::string(generalizer_name(c.generalizer)); },
+                             "The generalizer's first expert: 'nearest' (the nearest labelled states) or 'tree' (a classification tree).")
+      .def_readonly("mapped_expert", &StateLearnerConfig::mapped_expert,
+                    "Whether the mapped expert (the previous mode's label through the label map) competes with the first.")
       .def(py::pickle([](const StateLearnerConfig& c) {
                         return py::make_tuple(c.capacity, c.change_states, c.change_window, c.modes, c.recall_states,
-                                              c.merge_states, std::string(distance_name(c.distance)), c.temperature, c.mirror);
+                                              c.merge_states, std::string(distance_name(c.distance)), c.temperature, c.mirror,
+                                              std::string(generalizer_name(c.generalizer)), c.mapped_expert);
                       },
                       [](const py::tuple& t) {
-                        if (t.size() != 6 && t.size() != 9) throw py::value_error("StateLearnerConfig pickle: 6 or 9 fields expected");
+                        if (t.size() != 6 && t.size() != 9 && t.size() != 11)
+                          throw py::value_error("StateLearnerConfig pickle: 6, 9 or 11 fields expected");
                         StateLearnerConfig c{t[0].cast<int>(), t[1].cast<int>(), t[2].cast<int>(), t[3].cast<int>(),
                                              t[4].cast<int>(), t[5].cast<int>()};
-                        if (t.size() == 9) {
+                        if (t.size() >= 9) {
                           c.distance = distance_from_name(t[6].cast<std::string>());
                           c.temperature = t[7].cast<double>();
                           c.mirror = t[8].cast<std::vector<int>>();
+                        }
+                        if (t.size() == 11) {
+                          c.generalizer = generalizer_from_name(t[9].cast<std::string>());
+                          c.mapped_expert = t[10].cast<bool>();
                         }
                         c.validate();
                         return c;
@@ -508,7 +527,8 @@ void bind_state_learner(py::module_& m) {
                ", change_window=" + std::to_string(c.change_window) + ", modes=" + std::to_string(c.modes) +
                ", recall_states=" + std::to_string(c.recall_states) + ", merge_states=" + std::to_string(c.merge_states) +
                ", distance='" + distance_name(c.distance) + "', temperature=" + py::repr(py::float_(c.temperature)).cast<std::string>() +
-               ", mirror=" + py::repr(py::cast(c.mirror)).cast<std::string>() + ")";
+               ", mirror=" + py::repr(py::cast(c.mirror)).cast<std::string>() + ", generalizer='" + generalizer_name(c.generalizer) +
+               "', mapped_expert=" + (c.mapped_expert ? "True" : "False") + ")";
       });
 
   auto states_of = [](const StateLearner& l, const py::handle& states) {

@@ -1,10 +1,11 @@
 """The state learner's generalizer options in policy_dynamic: chosen on seeds other than the
 reported ones (design.md §4.11, "Choosing the generalizer").
 
-The policy scenarios' generalizer (distance "vdm", the left-right mirror, temperature 0) was chosen
-on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt reproduce policy-dynamic`). This script
-reruns both: for every variant, the figures of issue 12 over the seeds, median [min, max]. A run
-is a few seconds; both seed sets, six variants, about 40 s on an idle two-core machine.
+The policy scenarios' generalizer (the classification tree with the left-right mirror, no mapped
+expert) was chosen on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt reproduce
+policy-dynamic`). This script reruns both: for every variant, the figures of issue 12 over the
+seeds, median [min, max]. A run is a few seconds; both seed sets, eleven variants, about 80 s on
+an idle two-core machine.
 
     python docs/generalizer_sweep.py                        # prints both tables
     python docs/generalizer_sweep.py --write docs/generalizer-sweep.md
@@ -20,15 +21,22 @@ from typing import Any
 
 from rapidadapt.experiments import policy as P
 
+NEAREST = {"generalizer": "nearest", "mapped_expert": True}
+TREE = {"generalizer": "tree", "distance": "levels", "temperature": 0.0}
 VARIANTS = {
-    "levels (round 2)": {"distance": "levels", "mirror": [], "temperature": 0.0},
-    "vdm": {"distance": "vdm", "mirror": [], "temperature": 0.0},
-    "levels + mirror": {"distance": "levels", "mirror": [0, 2, 1], "temperature": 0.0},
-    "vdm + mirror (scenario)": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 0.0},
-    "vdm + mirror, t = 2": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 2.0},
-    "vdm + mirror, t = 8": {"distance": "vdm", "mirror": [0, 2, 1], "temperature": 8.0},
+    "levels (round 2)": {**NEAREST, "distance": "levels", "mirror": [], "temperature": 0.0},
+    "vdm": {**NEAREST, "distance": "vdm", "mirror": [], "temperature": 0.0},
+    "levels + mirror": {**NEAREST, "distance": "levels", "mirror": [0, 2, 1], "temperature": 0.0},
+    "vdm + mirror (session 4)": {**NEAREST, "distance": "vdm", "mirror": [0, 2, 1], "temperature": 0.0},
+    "vdm + mirror, t = 2": {**NEAREST, "distance": "vdm", "mirror": [0, 2, 1], "temperature": 2.0},
+    "vdm + mirror, t = 8": {**NEAREST, "distance": "vdm", "mirror": [0, 2, 1], "temperature": 8.0},
+    "vdm + mirror, no mapped expert": {**NEAREST, "distance": "vdm", "mirror": [0, 2, 1], "temperature": 0.0, "mapped_expert": False},
+    "tree": {**TREE, "mirror": [], "mapped_expert": True},
+    "tree, no mapped expert": {**TREE, "mirror": [], "mapped_expert": False},
+    "tree + mirror": {**TREE, "mirror": [0, 2, 1], "mapped_expert": True},
+    "tree + mirror, no mapped expert (scenario)": {**TREE, "mirror": [0, 2, 1], "mapped_expert": False},
 }
-BASE, CHOSEN = "levels (round 2)", "vdm + mirror (scenario)"
+BASE, PREVIOUS, CHOSEN = "levels (round 2)", "vdm + mirror (session 4)", "tree + mirror, no mapped expert (scenario)"
 CHOICE_SEEDS, REPORTED_SEEDS = tuple(range(6, 16)), (1, 2, 3, 4, 5)
 
 
@@ -68,20 +76,23 @@ def summary(choice: dict[str, dict[str, Any]], reported: dict[str, dict[str, Any
     hot = [n for n in VARIANTS if "t = " in n]
     hot_better = [n for n in hot if med(choice[n]["autonomy"]) > med(choice[CHOSEN]["autonomy"])
                   and med(choice[n]["back"]) < med(choice[CHOSEN]["back"])]
-    c, b = choice[CHOSEN], choice[BASE]
+    c, b, p = choice[CHOSEN], choice[BASE], choice[PREVIOUS]
     text = (f"On the {len(CHOICE_SEEDS)} seeds it was chosen on, `{CHOSEN}` adapts to switch 1 on {adapted[CHOSEN]} of them "
             f"({'the most of any variant' if adapted[CHOSEN] == best_adapted else f'the best variant: {best_adapted}'}; "
-            f"`{BASE}`: {adapted[BASE]}), takes the switch back to avoid from {secs(b['back'])} to {secs(c['back'])} and the "
-            f"autonomous minute from {pct(b['autonomy'])} to {pct(c['autonomy'])} (medians). ")
-    text += ("A temperature does no better on both counts there, so the scenarios keep 0. " if not hot_better else
+            f"`{BASE}`: {adapted[BASE]}, `{PREVIOUS}`: {adapted[PREVIOUS]}), takes the switch back to avoid to {secs(c['back'])} "
+            f"(`{BASE}`: {secs(b['back'])}, `{PREVIOUS}`: {secs(p['back'])}) and the autonomous minute to {pct(c['autonomy'])}, "
+            f"worst seed {100 * min(c['autonomy']):.0f} % (`{BASE}`: {pct(b['autonomy'])}, `{PREVIOUS}`: {pct(p['autonomy'])}, "
+            f"worst {100 * min(p['autonomy']):.0f} %; medians). ")
+    text += ("A temperature does no better on both counts there. " if not hot_better else
              f"{', '.join(hot_better)} did better on both counts there. ")
-    rc, rb = reported[CHOSEN], reported[BASE]
+    rc, rb, rp = reported[CHOSEN], reported[BASE], reported[PREVIOUS]
     text += (f"On the {len(REPORTED_SEEDS)} reported seeds it adapts to switch 1 on "
              f"{sum(math.isfinite(v) for v in rc['first'])} (`{BASE}`: {sum(math.isfinite(v) for v in rb['first'])}), "
-             f"the switch back takes {secs(rc['back'])} (`{BASE}`: {secs(rb['back'])}) and the autonomous minute agrees "
-             f"{pct(rc['autonomy'])}, from {100 * min(rc['autonomy']):.0f} % to {100 * max(rc['autonomy']):.0f} % "
-             f"(`{BASE}`: {pct(rb['autonomy'])}). Which seed meets a state it stays in, answering wrong on every tick, "
-             f"changes from variant to variant (design.md §10), so five seeds rank the variants poorly; hence the choice on ten others.")
+             f"the switch back takes {secs(rc['back'])} (`{BASE}`: {secs(rb['back'])}, `{PREVIOUS}`: {secs(rp['back'])}) and the "
+             f"autonomous minute agrees {pct(rc['autonomy'])}, from {100 * min(rc['autonomy']):.0f} % to "
+             f"{100 * max(rc['autonomy']):.0f} % (`{BASE}`: {pct(rb['autonomy'])}, `{PREVIOUS}`: {pct(rp['autonomy'])}). "
+             f"Which seed meets a state it stays in, answering wrong on every tick, changes from variant to variant "
+             f"(design.md §10), so five seeds rank the variants poorly; hence the choice on ten others.")
     return text
 
 
@@ -89,8 +100,9 @@ HEADER = """# The state learner's generalizer: the choice and its check
 
 Written by `python docs/generalizer_sweep.py --write docs/generalizer-sweep.md`; do not edit. Every
 row is `policy_dynamic` with the state learner, the thesis' θ = 1e-6 and u = 0.5 and the scenario's
-other settings; only the nearest expert's options change (design.md §4.11). `levels (round 2)` is
-the learner before them (on seeds 1–5, the figures round 2 reported).
+other settings; only the generalizer's options change (design.md §4.11). `levels (round 2)` is
+the learner before them (on seeds 1–5, the figures round 2 reported); `vdm + mirror (session 4)`
+is the one the scenarios used before the tree.
 """
 
 

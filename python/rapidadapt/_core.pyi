@@ -261,10 +261,13 @@ class StateLearnerConfig:
     nothing), temperature (0: only the nearest states vote; t > 0: every labelled state votes exp(-t (d -
     d_min))) and mirror (empty: none; else mirror[b] is behavior b seen in a left-right mirror, e.g. [0, 2,
     1] for forward, left, right, and every labelled state also votes mirrored: sensors reversed, label
-    mirrored)."""
+    mirrored). generalizer 'tree' puts a classification tree over the splits s_i <= v in place of the
+    nearest states (CART, Gini, grown to pure leaves; the labelled states of the query's leaf vote), with
+    distance 'levels' and temperature 0. mapped_expert: the second expert (the previous mode's label
+    through the map of labels between the modes) competes with the first; False: the first always answers."""
     def __init__(self, capacity: int = 1024, change_states: int = 2, change_window: int = 200, modes: int = 4,
                  recall_states: int = 2, merge_states: int = 8, distance: str = "levels", temperature: float = 0.0,
-                 mirror: Sequence[int] = ()) -> None: ...
+                 mirror: Sequence[int] = (), generalizer: str = "nearest", mapped_expert: bool = True) -> None: ...
     @property
     def capacity(self) -> int:
         """States held at most."""
@@ -292,6 +295,12 @@ class StateLearnerConfig:
     @property
     def mirror(self) -> list[int]:
         """Behavior b in a left-right mirror is mirror[b]; empty: no mirror."""
+    @property
+    def generalizer(self) -> str:
+        """The generalizer's first expert: 'nearest' (the nearest labelled states) or 'tree' (a classification tree)."""
+    @property
+    def mapped_expert(self) -> bool:
+        """Whether the mapped expert (the previous mode's label through the label map) competes with the first."""
 
 class StateLearner(Learner):
     """The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence store per

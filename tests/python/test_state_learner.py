@@ -69,7 +69,40 @@ def _nearest_votes(s, labels, m, distance, mirror, temperature):
     return [sum(weight(dist(s, t)) for t, b in voters if b == j) for j in range(m)]
 
 
-def _brute_force_posterior(l, s, states, m=3, distance="levels", mirror=(), temperature=0.0):
+def _tree_votes(s, labels, m, mirror, levels=3):
+    """The tree expert's votes for s: CART grown here from one mode's labels {state: behavior}
+    (plus the mirror images that are not labelled states), as design.md §4.11 specifies it."""
+    samples = list(labels.items())
+    if mirror:
+        samples += [(t[::-1], mirror[b]) for t, b in labels.items() if t[::-1] not in labels]
+
+    def counts(rows):
+        return [float(sum(1 for _, b in rows if b == j)) for j in range(m)]
+
+    def leaf(rows):
+        c = counts(rows)
+        if sum(1 for x in c if x > 0) <= 1:
+            return c
+        best, split = math.inf, None
+        for i in range(len(s)):
+            for v in range(levels - 1):
+                left = counts([r for r in rows if r[0][i] <= v])
+                nl = sum(left)
+                nr = len(rows) - nl
+                if nl == 0 or nr == 0:
+                    continue
+                sl = sum(x * x for x in left)
+                sr = sum((c[j] - left[j]) ** 2 for j in range(m))
+                impurity = (nl - sl / nl) + (nr - sr / nr)
+                if impurity < best - 1e-12:
+                    best, split = impurity, (i, v)
+        i, v = split
+        return leaf([r for r in rows if (r[0][i] <= v) == (s[i] <= v)])  # only the branch s falls into
+    return leaf(samples)
+
+
+def _brute_force_posterior(l, s, states, m=3, distance="levels", mirror=(), temperature=0.0, generalizer="nearest",
+                           mapped_expert=True):
     """Bel(B | s) of design.md §4.11 from the labels alone, by enumerating every state."""
     cur, prev = l.mode, l.previous_mode
     own = l.label(s)
@@ -79,13 +112,17 @@ def _brute_force_posterior(l, s, states, m=3, distance="levels", mirror=(), temp
     lab_p = {t: l.label(t, prev) for t in states if prev >= 0 and l.label(t, prev) >= 0}
     if not lab_c:
         return "previous" if lab_p else "uniform"
-    votes = _nearest_votes(tuple(s), lab_c, m, distance, mirror, temperature)
+    def expert(labels):
+        if generalizer == "tree":
+            return _tree_votes(tuple(s), labels, m, mirror)
+        return _nearest_votes(tuple(s), labels, m, distance, mirror, temperature)
+    votes = expert(lab_c)
     nn = [(1 + v) / (m + sum(votes)) for v in votes]
-    if not lab_p:
+    if not lab_p or not mapped_expert:
         return nn, None
     a = lab_p.get(tuple(s))
     if a is None:
-        vp = _nearest_votes(tuple(s), lab_p, m, distance, mirror, temperature)
+        vp = expert(lab_p)
         a = max(range(m), key=lambda j: (vp[j], -j))
     row = [sum(1 for t in states if lab_p.get(t) == a and lab_c.get(t) == j) for j in range(m)]
     mapped = [nn[j] * (1 + row[j]) / (m + sum(row)) for j in range(m)]
@@ -95,7 +132,9 @@ def _brute_force_posterior(l, s, states, m=3, distance="levels", mirror=(), temp
 
 GENERALIZERS = {"levels": {}, "vdm": dict(distance="vdm"), "vdm+mirror": dict(distance="vdm", mirror=[0, 2, 1]),
                 "levels+mirror+temperature": dict(mirror=[0, 2, 1], temperature=1.5),
-                "vdm+temperature": dict(distance="vdm", temperature=4.0)}
+                "vdm+temperature": dict(distance="vdm", temperature=4.0), "tree": dict(generalizer="tree"),
+                "tree+mirror": dict(generalizer="tree", mirror=[0, 2, 1]),
+                "tree+mirror, no mapped expert": dict(generalizer="tree", mirror=[0, 2, 1], mapped_expert=False)}
 
 
 @pytest.mark.parametrize("generalizer", list(GENERALIZERS))
@@ -130,12 +169,16 @@ def test_generalizer_matches_a_brute_force_enumeration(case, generalizer):
         want = mapped if src == 2 else nn
         assert src in (1, 2) and np.allclose(got, want, rtol=0, atol=1e-12), (s, src, got, want)
         e = l.experts(s)
+        if mapped is None:
+            assert e[1] == -1  # no mapped expert
         for got_choice, bel in zip(e, (nn, mapped)):
+            if bel is None:
+                continue
             top = sorted(bel)
             if top[-1] - top[-2] > 1e-12:  # soft votes summed in another order may break an exact tie otherwise
                 assert got_choice == int(np.argmax(bel)), (s, nn, mapped, got)
         checked[src] += 1
-    assert checked[1 if case == "unrelated" else 2] >= 5
+    assert checked[1 if case == "unrelated" or not options.get("mapped_expert", True) else 2] >= 5
 
 
 def test_generalizer_options_do_what_they_say():
@@ -180,6 +223,59 @@ def test_generalizer_options_do_what_they_say():
         ra.StateLearner(3, [3, 3], ra.SignificanceConfig(), cfg(mirror=[1, 0]))
     with pytest.raises(ValueError, match="mirror image"):
         ra.StateLearner(3, [3, 2], ra.SignificanceConfig(), cfg(mirror=[0, 2, 1]))
+
+
+def test_tree_generalizer_does_what_it_says(tmp_path):
+    cfg = lambda **kw: ra.StateLearnerConfig(**kw)  # noqa: E731
+    # Behavior 2 where sensor 0 reads near (level 0), else 0; sensors 1 and 2 are noise. A query that
+    # differs from every taught near state in the noise sensors: the nearest states by levels are the
+    # far ones, the tree splits on sensor 0 only.
+    taught = [((0, 0, 0), 2), ((0, 2, 2), 2), ((1, 0, 2), 0), ((2, 1, 1), 0), ((1, 1, 1), 0), ((2, 2, 0), 0)]
+    query = (0, 1, 1)
+    answers = {}
+    for name in ("nearest", "tree"):
+        l = ra.StateLearner(3, [3, 3, 3], ra.SignificanceConfig(), cfg(generalizer=name))
+        for st, b in taught:
+            l.observe(st, b)
+        answers[name] = l.act(query)
+        assert l.source(query) == 1
+    assert answers == {"nearest": 0, "tree": 2}
+    # The leaf votes: the two near states, so Bel = (1 + 2) / (3 + 2) for behavior 2.
+    assert np.allclose(l.posterior(query), [1 / 5, 1 / 5, 3 / 5], rtol=0, atol=1e-15)
+    # Mirror images train the tree, except where the mode labelled the image state itself.
+    l = ra.StateLearner(3, [3, 3], ra.SignificanceConfig(), cfg(generalizer="tree", mirror=[0, 2, 1]))
+    l.observe((0, 2), 2)
+    l.observe((2, 2), 0)
+    assert l.act((2, 0)) == 1  # the image of (0, 2): turn left
+    l.observe((2, 0), 2)  # the user turns right there too: the image of (0, 2) no longer trains
+    assert l.label((2, 0)) == 2 and l.act((1, 0)) == 2
+    # Without the mapped expert nothing but the tree answers where the mode has no label.
+    l = ra.StateLearner(3, [3, 3, 3], ra.SignificanceConfig(), cfg(generalizer="tree", mapped_expert=False, change_states=1))
+    for st, b in taught:
+        l.observe(st, b)
+    l.observe((0, 0, 0), 1)  # a contradiction: a new mode, the first one is now the previous
+    assert l.mode == 1 and l.previous_mode == 0
+    assert all(l.source(st) in (0, 1) and l.experts(st)[1] == -1 for st, _ in taught)
+    # Config, pickle, repr, checkpoint.
+    c = cfg(generalizer="tree", mirror=[0, 2, 1], mapped_expert=False)
+    back = pickle.loads(pickle.dumps(c))
+    assert (back.generalizer, back.mirror, back.mapped_expert) == ("tree", [0, 2, 1], False)
+    assert "generalizer='tree'" in repr(c) and "mapped_expert=False" in repr(c)
+    for bad, match in ((dict(generalizer="forest"), "'nearest', 'tree'"), (dict(generalizer="tree", distance="vdm"), "no distance"),
+                       (dict(generalizer="tree", temperature=1.0), "no distance or temperature")):
+        with pytest.raises(ValueError, match=match):
+            cfg(**bad)
+    rng = np.random.default_rng(3)
+    l = ra.StateLearner(3, [3] * 8, ra.SignificanceConfig(), cfg(capacity=64, generalizer="tree", mirror=[0, 2, 1],
+                                                                 mapped_expert=False))
+    for _ in range(300):
+        st = rng.integers(0, 3, 8)
+        l.observe(st, int((st[0] == 0) + 2 * (st[7] == 0 and st[0] != 0)))
+    ra.save_model(l, tmp_path / "tree.ckpt")
+    again = ra.load_model(tmp_path / "tree.ckpt")
+    assert (again.config.generalizer, again.config.mapped_expert) == ("tree", False)
+    probes = rng.integers(0, 3, (200, 8))
+    assert np.array_equal(again.posterior_batch(probes), l.posterior_batch(probes))
 
 
 def test_checkpoint_round_trip(tmp_path):

@@ -76,6 +76,12 @@ void StateLearnerConfig::validate() const {
     throw std::invalid_argument("StateLearner distance = " + std::to_string(static_cast<int>(distance)) + " is unknown: allowed are levels, vdm");
   if (!(temperature >= 0.0 && temperature <= 1e6))
     throw std::invalid_argument("StateLearner temperature = " + std::to_string(temperature) + " must be in [0, 1e6]");
+  if (generalizer != StateGeneralizer::nearest && generalizer != StateGeneralizer::tree)
+    throw std::invalid_argument("StateLearner generalizer = " + std::to_string(static_cast<int>(generalizer)) +
+                                " is unknown: allowed are nearest, tree");
+  if (generalizer == StateGeneralizer::tree && (distance != StateDistance::levels || temperature != 0.0))
+    throw std::invalid_argument("StateLearner generalizer 'tree' has no distance or temperature (they are the nearest "
+                                "expert's): leave distance at 'levels' and temperature at 0");
   for (std::size_t b = 0; b < mirror.size(); ++b) {
     const int to = mirror[b];
     if (to < 0 || to >= static_cast<int>(mirror.size()) || mirror[static_cast<std::size_t>(to)] != static_cast<int>(b))
@@ -91,6 +97,14 @@ StateDistance distance_from_name(const std::string& name) {
   if (name == "levels") return StateDistance::levels;
   if (name == "vdm") return StateDistance::vdm;
   throw std::invalid_argument("state learner distance '" + name + "' is unknown: allowed are 'levels', 'vdm'");
+}
+
+const char* generalizer_name(StateGeneralizer g) { return g == StateGeneralizer::tree ? "tree" : "nearest"; }
+
+StateGeneralizer generalizer_from_name(const std::string& name) {
+  if (name == "nearest") return StateGeneralizer::nearest;
+  if (name == "tree") return StateGeneralizer::tree;
+  throw std::invalid_argument("state learner generalizer '" + name + "' is unknown: allowed are 'nearest', 'tree'");
 }
 
 StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule rule, StateLearnerConfig config)
@@ -154,6 +168,18 @@ StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule ru
     level_distance_[q].assign(levels, 0.0);
     slot_distance_[q].assign(cap, 0.0);
     mirror_distance_[q].assign(config_.mirror.empty() ? 0 : cap, 0.0);
+  }
+  if (config_.generalizer == StateGeneralizer::tree) {
+    const std::size_t samples = 2 * cap;  // every labelled state and its mirror image
+    for (int q = 0; q < 2; ++q) {
+      tree_states_[q].assign(samples * n, 0);
+      tree_cells_[q].assign(samples * n, 0);
+      tree_labels_[q].assign(samples, 0);
+      tree_index_[q].assign(samples, 0);
+      tree_nodes_[q].assign(2 * samples, TreeNode{});  // a tree with pure leaves over distinct samples: < 2 samples nodes
+      tree_counts_[q].assign(2 * samples * static_cast<std::size_t>(m), 0.0);
+    }
+    tree_histogram_.assign(levels * static_cast<std::size_t>(m), 0);
   }
   verdict_.sensors.resize(n);
   estimate_distribution(prior_store_.counts(), estimator_of(rule), prior_);
@@ -284,8 +310,7 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
   }
   if (predicted != b) note_surprise(k, b);
 
-  const std::int64_t left_at = mode_left_[current_];
-  if (before >= 0 && before != b && left_at >= 0 && born_[cell] <= left_at && left_at - born_[cell] < config_.change_window) {
+  if (before >= 0 && before != b && in_lag(cell, current_)) {
     // The cell was born in the last change_window observations before this mode was left: in
     // the lag between the user's change and its detection, so it most likely holds the policy
     // the mode was left for. Contradicting it is no evidence of a change: drop it and learn.
@@ -386,6 +411,11 @@ int StateLearner::note_recall(std::int64_t key, int mode, bool surprise) {
     distinct_surprises += hint_surprise_[a] && !seen_surprise;
   }
   return (distinct_surprises >= config_.recall_states ? 1 : 0) | (distinct >= config_.recall_states ? 2 : 0);
+}
+
+bool StateLearner::in_lag(std::size_t cell, int mode) const {
+  const std::int64_t left = mode_left_[mode], born = born_[cell];
+  return left >= 0 && born >= 0 && born <= left && left - born < config_.change_window;
 }
 
 bool StateLearner::same_policy(int a, int b, int at_least) const {
@@ -580,6 +610,129 @@ double StateLearner::nearest_votes(const int* states, int mode, int q, Eigen::Ve
   return best;
 }
 
+double StateLearner::tree_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const {
+  if (tree_mode_[q] != mode || tree_version_[q] != labels_version_) fit_tree(mode, q);
+  votes.setZero();
+  if (tree_samples_[q] == 0) return std::numeric_limits<double>::infinity();
+  int node = 0;
+  const std::vector<TreeNode>& nodes = tree_nodes_[q];
+  while (nodes[node].sensor >= 0) node = states[nodes[node].sensor] <= nodes[node].threshold ? nodes[node].left : nodes[node].right;
+  const int m = behaviors();
+  for (int b = 0; b < m; ++b) votes[b] = tree_counts_[q][static_cast<std::size_t>(node) * m + b];
+  return 0.0;
+}
+
+void StateLearner::fit_tree(int mode, int q) const {
+  tree_mode_[q] = mode;
+  tree_version_[q] = labels_version_;
+  const std::size_t n = sensor_states_.size();
+  const std::vector<int>& mirror = config_.mirror;
+  int* st_out = tree_states_[q].data();
+  int count = 0;
+  const int m = behaviors();
+  auto add = [&](const int* st, bool mirrored, int label) {
+    int* row = st_out + static_cast<std::size_t>(count) * n;
+    int* cell = &tree_cells_[q][static_cast<std::size_t>(count) * n];
+    for (std::size_t i = 0; i < n; ++i) {
+      row[i] = mirrored ? st[n - 1 - i] : st[i];
+      cell[i] = (state_offset_[i] + row[i]) * m + label;
+    }
+    tree_labels_[q][count] = label;
+    tree_index_[q][count] = count;
+    ++count;
+  };
+  for (int s = 0; s < used_; ++s) {
+    const int l = labels_[at(s, mode)];
+    if (l >= 0) add(&slot_states_[static_cast<std::size_t>(s) * n], false, l);
+  }
+  if (!mirror.empty()) {
+    for (int s = 0; s < used_; ++s) {
+      const int l = labels_[at(s, mode)];
+      if (l < 0) continue;
+      // The image is the state read with the sensors reversed; where the mode labelled that state
+      // itself (a self-symmetric state is its own image), the user's own label stands.
+      const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
+      std::int64_t image_key = 0;
+      for (std::size_t i = 0; i < n; ++i) image_key += st[n - 1 - i] * radix_[i];
+      const int image_slot = find(image_key);
+      if (image_slot >= 0 && labels_[at(image_slot, mode)] >= 0) continue;
+      add(st, true, mirror[l]);
+    }
+  }
+  tree_samples_[q] = count;
+  tree_size_[q] = 0;
+  if (count > 0) grow_tree(q, 0, count);
+}
+
+int StateLearner::grow_tree(int q, int begin, int end) const {
+  // CART with the Gini criterion. Every sample is a distinct state (a mirror image that is a
+  // labelled state is left out), so the growth ends with pure leaves; a split is taken even when
+  // it lowers no impurity, since the splits below it may (the policies' rules combine sensors).
+  const int m = behaviors();
+  const std::size_t n = sensor_states_.size();
+  const int node = tree_size_[q]++;
+  TreeNode& out = tree_nodes_[q][node];
+  out = TreeNode{};
+  double* counts = &tree_counts_[q][static_cast<std::size_t>(node) * m];
+  std::fill(counts, counts + m, 0.0);
+  const int* index = tree_index_[q].data();
+  const int* labels = tree_labels_[q].data();
+  const int* st = tree_states_[q].data();
+  for (int j = begin; j < end; ++j) counts[labels[index[j]]] += 1.0;
+  int kinds = 0;
+  for (int b = 0; b < m; ++b) kinds += counts[b] > 0.0;
+  if (kinds <= 1) return node;
+  const double total = end - begin;
+  double best = std::numeric_limits<double>::infinity();
+  int best_sensor = -1, best_threshold = 0;
+  // One pass over the node's samples fills every sensor's (level, behavior) histogram: a sample's
+  // row holds, per sensor, the index of its (level, label) cell.
+  int* hist = tree_histogram_.data();
+  std::fill(tree_histogram_.begin(), tree_histogram_.end(), 0);
+  const int* cells = tree_cells_[q].data();
+  for (int j = begin; j < end; ++j) {
+    const int* row = cells + static_cast<std::size_t>(index[j]) * n;
+    for (std::size_t i = 0; i < n; ++i) ++hist[row[i]];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const int levels = sensor_states_[i];
+    int* h = hist + static_cast<std::size_t>(state_offset_[i]) * m;
+    // left = the samples with s_i <= v, accumulated over v in hist's rows (the row of v becomes the
+    // counts at or below v); right = the node's counts minus left.
+    for (int v = 0; v + 1 < levels; ++v) {
+      int* left = h + static_cast<std::size_t>(v) * m;
+      if (v > 0)
+        for (int b = 0; b < m; ++b) left[b] += left[b - m];
+      double nl = 0.0, sl = 0.0, sr = 0.0;
+      for (int b = 0; b < m; ++b) nl += left[b];
+      const double nr = total - nl;
+      if (nl == 0.0 || nr == 0.0) continue;
+      for (int b = 0; b < m; ++b) {
+        const double l = left[b], r = counts[b] - l;
+        sl += l * l;
+        sr += r * r;
+      }
+      // weighted Gini of the children: nl (1 - sum (l_b / nl)^2) + nr (1 - sum (r_b / nr)^2)
+      const double impurity = (nl - sl / nl) + (nr - sr / nr);
+      if (impurity < best - 1e-12) best = impurity, best_sensor = static_cast<int>(i), best_threshold = v;
+    }
+  }
+  if (best_sensor < 0) return node;  // distinct states always split; kept for safety (a leaf)
+  int* idx = tree_index_[q].data();
+  int mid = begin;
+  for (int j = begin; j < end; ++j) {
+    if (st[static_cast<std::size_t>(idx[j]) * n + static_cast<std::size_t>(best_sensor)] <= best_threshold) std::swap(idx[j], idx[mid++]);
+  }
+  const int left = grow_tree(q, begin, mid);
+  const int right = grow_tree(q, mid, end);
+  TreeNode& done = tree_nodes_[q][node];  // the vector does not reallocate (sized at construction)
+  done.sensor = best_sensor;
+  done.threshold = best_threshold;
+  done.left = left;
+  done.right = right;
+  return node;
+}
+
 int StateLearner::answer(const int* states, int slot, double* out, int& nearest, int& mapped) const {
   nearest = mapped = -1;
   const int m = behaviors();
@@ -589,16 +742,11 @@ int StateLearner::answer(const int* states, int slot, double* out, int& nearest,
   }
   const int prev = previous_;
   constexpr double kNone = std::numeric_limits<double>::infinity();
-  const double best = nearest_votes(states, current_, 0, votes_);
-  const double best_prev = prev >= 0 ? nearest_votes(states, prev, 1, votes_prev_) : kNone;
-  // The map from previous to current labels: states labelled in both modes.
-  map_.setZero();
-  if (prev >= 0) {
-    for (int s = 0; s < used_; ++s) {
-      const int lc = labels_[at(s, current_)], lp = labels_[at(s, prev)];
-      if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
-    }
-  }
+  const double best = expert_votes(states, current_, 0, votes_);
+  // The previous mode's votes: for its answer while the current mode knows nothing, and for the
+  // mapped expert.
+  const bool need_prev = prev >= 0 && (best == kNone || config_.mapped_expert);
+  const double best_prev = need_prev ? expert_votes(states, prev, 1, votes_prev_) : kNone;
   if (best == kNone) {  // the current mode knows nothing yet: the previous mode's answer
     if (prev >= 0 && slot >= 0 && labels_[at(slot, prev)] >= 0) {
       store_belief(at(slot, prev), out);
@@ -616,6 +764,12 @@ int StateLearner::answer(const int* states, int slot, double* out, int& nearest,
   for (int b = 0; b < m; ++b) out[b] = (1.0 + votes_[b]) / (m + total);
   nearest = argmax(votes_.data(), m);
   if (best_prev == kNone) return kNearest;
+  // The map from previous to current labels: states labelled in both modes.
+  map_.setZero();
+  for (int s = 0; s < used_; ++s) {
+    const int lc = labels_[at(s, current_)], lp = labels_[at(s, prev)];
+    if (lc >= 0 && lp >= 0) map_(lp, lc) += 1.0;
+  }
   const int a = slot >= 0 && labels_[at(slot, prev)] >= 0 ? labels_[at(slot, prev)] : argmax(votes_prev_.data(), m);
   const double row = map_.row(a).sum();
   double z = 0.0;
@@ -737,6 +891,8 @@ std::string StateLearner::checkpoint_payload() const {
                         {"distance", distance_name(config_.distance)},
                         {"temperature", config_.temperature},
                         {"mirror", config_.mirror},
+                        {"generalizer", generalizer_name(config_.generalizer)},
+                        {"mapped_expert", config_.mapped_expert},
                         {"prior_store", store_to_json(prior_store_)},
                         {"tick", tick_},
                         {"current", current_},
@@ -757,7 +913,7 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   using nlohmann::json;
   const json j = json::parse(payload);
   check_keys(j, {"behaviors", "sensor_states", "rule", "capacity", "change_states", "change_window", "modes", "recall_states",
-                 "merge_states", "distance", "temperature", "mirror", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
+                 "merge_states", "distance", "temperature", "mirror", "generalizer", "mapped_expert", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
                  "recall_count", "ring", "surprises", "hints", "slots"},
              "StateLearner checkpoint");
   const auto bad = [](const std::string& what) { return std::invalid_argument("StateLearner checkpoint: " + what); };
@@ -772,6 +928,8 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   if (j.contains("distance")) config.distance = distance_from_name(strict_value<std::string>(j.at("distance"), "distance"));
   if (j.contains("temperature")) config.temperature = strict_value<double>(j.at("temperature"), "temperature");
   if (j.contains("mirror")) config.mirror = strict_vector<int>(j.at("mirror"), "mirror");
+  if (j.contains("generalizer")) config.generalizer = generalizer_from_name(strict_value<std::string>(j.at("generalizer"), "generalizer"));
+  if (j.contains("mapped_expert")) config.mapped_expert = strict_value<bool>(j.at("mapped_expert"), "mapped_expert");
   StateLearner l(strict_value<int>(j.at("behaviors"), "behaviors"), strict_vector<int>(j.at("sensor_states"), "sensor_states"), rule_from_json(j.at("rule")), config);
   restore_store(l.prior_store_, j.at("prior_store"));
   estimate_distribution(l.prior_store_.counts(), estimator_of(l.rule()), l.prior_);

@@ -45,13 +45,15 @@ const std::map<std::string, const char*>& builtin_texts() {
           "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"]], "duty": [180, 120]},
-          "learner": {"kind": "state", "change_states": 1, "distance": "vdm", "mirror": [0, 2, 1]}})"},
+          "learner": {"kind": "state", "change_states": 1, "generalizer": "tree", "mirror": [0, 2, 1],
+                      "mapped_expert": false}})"},
       {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 240,
           "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]],
                       "duty": [240, 180]},
-          "learner": {"kind": "state", "change_states": 1, "distance": "vdm", "mirror": [0, 2, 1]}})"},
+          "learner": {"kind": "state", "change_states": 1, "generalizer": "tree", "mirror": [0, 2, 1],
+                      "mapped_expert": false}})"},
       {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]], "teaches": "junctions"},
@@ -220,7 +222,7 @@ ScenarioSpec parse_spec(const json& j) {
   if (j.contains("learner")) {
     const json& l = j.at("learner");
     check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window", "modes", "recall_states", "merge_states",
-                   "distance", "temperature", "mirror"}, "learner");
+                   "distance", "temperature", "mirror", "generalizer", "mapped_expert"}, "learner");
     s.learner = strict_field(l, "kind", s.learner, "learner");
     if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
       throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
@@ -228,7 +230,7 @@ ScenarioSpec parse_spec(const json& j) {
     s.behaviors = strict_field(l, "behaviors", s.behaviors, "learner");
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
     for (const char* key : {"capacity", "change_states", "change_window", "modes", "recall_states", "merge_states", "distance", "temperature",
-                            "mirror"}) {
+                            "mirror", "generalizer", "mapped_expert"}) {
       if (l.contains(key) && s.learner != "state") {
         throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
       }
@@ -242,6 +244,8 @@ ScenarioSpec parse_spec(const json& j) {
     if (l.contains("distance")) s.state.distance = distance_from_name(strict_field(l, "distance", std::string(), "learner"));
     s.state.temperature = strict_field(l, "temperature", s.state.temperature, "learner");
     if (l.contains("mirror")) s.state.mirror = strict_vector<int>(l.at("mirror"), "learner.mirror");
+    if (l.contains("generalizer")) s.state.generalizer = generalizer_from_name(strict_field(l, "generalizer", std::string(), "learner"));
+    s.state.mapped_expert = strict_field(l, "mapped_expert", s.state.mapped_expert, "learner");
     s.state.validate();
   }
   s.start = strict_field(j, "start", s.start, "");
@@ -299,6 +303,8 @@ std::string ScenarioSpec::to_json() const {
     j["learner"]["distance"] = distance_name(state.distance);
     j["learner"]["temperature"] = state.temperature;
     j["learner"]["mirror"] = state.mirror;
+    j["learner"]["generalizer"] = generalizer_name(state.generalizer);
+    j["learner"]["mapped_expert"] = state.mapped_expert;
   }
   if (start != "arena") {
     j["start"] = start;

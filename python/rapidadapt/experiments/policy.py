@@ -408,7 +408,8 @@ def experiment(builtin: str, out: Path, seeds: Sequence[int] = SEEDS, short: boo
             spec["learner"] = {"kind": learner, "behaviors": own["behaviors"], "rule": own["rule"]}
             if learner == "state":  # the scenario's own sizes, then the caller's
                 spec["learner"].update({k: own[k] for k in ("capacity", "change_states", "change_window", "modes", "recall_states",
-                                                           "merge_states", "distance", "temperature", "mirror")
+                                                           "merge_states", "distance", "temperature", "mirror", "generalizer",
+                                                           "mapped_expert")
                                       if k in own})
                 spec["learner"].update(state_options or {})
             spec = load_spec_dict(spec)

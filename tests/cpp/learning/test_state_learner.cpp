@@ -245,6 +245,42 @@ TEST_CASE("the generalizer's distance, temperature and mirror survive a checkpoi
   CHECK_THROWS_WITH_AS(StateLearner::from_checkpoint_payload(old.dump()), doctest::Contains("'levels', 'vdm'"), std::invalid_argument);
 }
 
+TEST_CASE("the tree generalizer and the mapped expert switch survive a checkpoint; a tree answers like its reload") {
+  StateLearnerConfig config;
+  config.generalizer = StateGeneralizer::tree;
+  config.mirror = {0, 2, 1};
+  config.mapped_expert = false;
+  StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, config);
+  const auto states = all_states();
+  for (int r = 0; r < 3; ++r)
+    for (std::size_t k = 0; k < states.size(); k += 3) l.observe(states[k].data(), policy_a(states[k]));
+  std::unique_ptr<Learner> back = learner_from_checkpoint(checkpoint_text(l), "test");
+  auto& r = dynamic_cast<StateLearner&>(*back);
+  CHECK(r.config().generalizer == StateGeneralizer::tree);
+  CHECK_FALSE(r.config().mapped_expert);
+  double a[3], b[3];
+  int generalized = 0;
+  for (const State& s : states) {
+    l.posterior(s.data(), a);
+    r.posterior(s.data(), b);
+    for (int j = 0; j < 3; ++j) CHECK(a[j] == b[j]);
+    CHECK(std::abs(a[0] + a[1] + a[2] - 1.0) < 1e-12);
+    generalized += l.source(s.data()) == StateLearner::kNearest;
+  }
+  CHECK(generalized > 0);
+  nlohmann::json old = nlohmann::json::parse(l.checkpoint_payload());
+  old.erase("generalizer");
+  old.erase("mapped_expert");
+  const StateLearner o = StateLearner::from_checkpoint_payload(old.dump());
+  CHECK(o.config().generalizer == StateGeneralizer::nearest);
+  CHECK(o.config().mapped_expert);
+  old["generalizer"] = "forest";
+  CHECK_THROWS_WITH_AS(StateLearner::from_checkpoint_payload(old.dump()), doctest::Contains("'nearest', 'tree'"), std::invalid_argument);
+  StateLearnerConfig bad = config;
+  bad.distance = StateDistance::vdm;
+  CHECK_THROWS_WITH_AS(bad.validate(), doctest::Contains("no distance or temperature"), std::invalid_argument);
+}
+
 TEST_CASE("a mirror needs a world that is its own mirror image") {
   REQUIRE(find_scenario("policy_dynamic").state.mirror == std::vector<int>{0, 2, 1});
   ScenarioSpec spec = find_scenario("policy_dynamic_thesis");  // near/far policies: any sensor layout

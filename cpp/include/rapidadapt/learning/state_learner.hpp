@@ -43,17 +43,27 @@
 // posterior(s):
 //  - the current mode has a label at s: its store answers (the keeping rule's estimator);
 //  - else, if the current mode has labels anywhere, the generalizer. Two experts:
-//      nearest: the current mode's labelled states at the smallest distance d vote (one vote each;
+//      nearest (config.generalizer = nearest, the default): the current mode's labelled states at
+//               the smallest distance d vote (one vote each;
 //               with temperature t > 0 every labelled state votes exp(-t (d - d_min))),
 //               Bel_nn = (1 + votes_b) / (m + all votes). d is config.distance: levels, sum_i |s_i - s'_i|,
 //               or vdm, the value difference metric of the mode's labels (a sensor whose levels go with
 //               the same behaviors adds nothing). With config.mirror every labelled state also votes
 //               as its mirror image (sensors reversed, label mirrored), except at a query that is its
 //               own mirror image;
+//      tree (config.generalizer = tree, in place of nearest): a classification tree (CART, Gini)
+//               over the ordinal splits "s_i <= v" fitted to the current mode's labelled states (one
+//               sample each; with config.mirror also their mirror images, except an image that is
+//               itself a labelled state of the mode: there the user's own label stands). It splits
+//               until every leaf is pure; the split is the one with the least weighted Gini impurity of
+//               its two children, ties to the lowest (sensor, v). The labelled states in the leaf of s
+//               vote: Bel_nn = (1 + votes_b) / (m + all votes). The tree is refitted only when a
+//               label changed since it was fitted, at the next query that needs it;
 //      mapped:  the previous mode's label a at s (its own, else its nearest states' vote) and the
 //               map C[a][b] = number of states labelled a in the previous mode and b in the current
 //               one: Bel_map ∝ Bel_nn(b) * (1 + C[a][b]) / (m + sum_b' C[a][b']). It learns how the
 //               new policy relates to the old one ("where avoid turned, approach goes ahead").
+//    (config.mapped_expert = false: no mapped expert, the first one answers.)
 //    Each mode scores both experts on its own first visits (a state with no label in the mode):
 //    score <- 0.9 score + [expert's argmax == b]; the expert with the higher score answers (ties:
 //    nearest). Both start at 1.
@@ -64,7 +74,8 @@
 // With modes = 1 a declared change clears the one mode (a new policy every time).
 //
 // Cost: observe is one table probe, one store offer and one posterior (O(1) where the current mode
-// knows s, O(capacity * n) elsewhere), plus O(change_window) probes when a change is declared and
+// knows s, O(capacity * n) elsewhere; the tree: O(depth) per query, O(L * n * depth) per refit
+// for L labelled states, depth <= sum_i (sensor_states[i] - 1)), plus O(change_window) probes when a change is declared and
 // O(capacity) when a mode is recycled; posterior is O(1) or O(capacity * n). Memory: capacity *
 // modes stores, two rings of change_window entries. Nothing is allocated after construction.
 #include <cstdint>
@@ -81,6 +92,12 @@ namespace rapidadapt {
 enum class StateDistance : int { levels = 0, vdm = 1 };
 const char* distance_name(StateDistance d);
 StateDistance distance_from_name(const std::string& name);  // throws, naming the allowed
+
+// The generalizer's first expert (design.md §4.11): the nearest labelled states, or a
+// classification tree over the labelled states.
+enum class StateGeneralizer : int { nearest = 0, tree = 1 };
+const char* generalizer_name(StateGeneralizer g);
+StateGeneralizer generalizer_from_name(const std::string& name);  // throws, naming the allowed
 
 struct StateLearnerConfig {
   int capacity = 1024;       // states held at most, in [1, 2^24]
@@ -103,7 +120,15 @@ struct StateLearnerConfig {
   // symmetrically about the heading). With it, every labelled state also votes mirrored (sensors
   // reversed, label mirror[label]) in the generalizer; the mode's own stores are not touched.
   // A permutation of 0..m-1 that is its own inverse; sensor i and n-1-i need the same state count.
+  // It applies to both generalizers (the tree also fits the images, except where a labelled state is).
   std::vector<int> mirror;
+  // nearest: the labelled states nearest by `distance` vote (with `temperature`); tree: the labelled
+  // states in the query's leaf of a classification tree over "s_i <= v" vote. distance and
+  // temperature are the nearest expert's: with tree they must stay at levels and 0.
+  StateGeneralizer generalizer = StateGeneralizer::nearest;
+  // The mapped expert (previous mode's label through the label map) competes with the first one;
+  // false: the first expert always answers.
+  bool mapped_expert = true;
   void validate() const;     // throws std::invalid_argument naming the field
 };
 
@@ -174,10 +199,20 @@ class StateLearner final : public Learner {
   // The nearest expert of mode `mode` for s into votes (m entries), with scratch set q (0: current,
   // 1: previous); returns the nearest labelled state's distance (infinity: the mode has no label).
   double nearest_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const;
+  // The tree expert, alike: the votes of the labelled states in s's leaf; returns 0, or infinity
+  // when the mode has no label. Refits the tree of set q when its mode or labels changed.
+  double tree_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const;
+  double expert_votes(const int* states, int mode, int q, Eigen::VectorXd& votes) const {
+    return config_.generalizer == StateGeneralizer::tree ? tree_votes(states, mode, q, votes) : nearest_votes(states, mode, q, votes);
+  }
+  void fit_tree(int mode, int q) const;
+  int grow_tree(int q, int begin, int end) const;  // the node for samples [begin, end) of set q
   void note_surprise(std::int64_t key, int b);
   bool note_contradiction(std::int64_t key);
   int note_recall(std::int64_t key, int mode, bool surprise);  // bit 0: surprise route, bit 1: agreement
   bool same_policy(int a, int b, int at_least) const;  // labels agree wherever both hold one, in >= at_least states
+  // The cell (of mode `mode`) was born in the last change_window observations before a change left the mode.
+  bool in_lag(std::size_t cell, int mode) const;
   void declare_change(int hinted);  // hinted: the mode a recall names, -1 after a contradiction
   void clear_mode(int mode);
   void store_belief(std::size_t cell, double* out) const;
@@ -237,6 +272,20 @@ class StateLearner final : public Learner {
   std::uint64_t labels_version_ = 0;
   mutable std::uint64_t counted_version_[2] = {0, 0};
   mutable int counted_mode_[2] = {-1, -1};
+  // The tree of set q (generalizer = tree), sized at construction for 2 capacity samples: the
+  // samples' states (row-major, n each) and labels, an index permutation the growth partitions,
+  // the nodes (a leaf has sensor -1) with m label counts each, and the (sensor state x behavior)
+  // histogram of a split search. Fitted for mode tree_mode_[q] at labels_version_ tree_version_[q].
+  struct TreeNode {
+    int sensor = -1, threshold = 0, left = -1, right = -1;
+  };
+  // tree_cells_: per sample and sensor i the histogram cell (state_offset_[i] + s_i) * m + label.
+  mutable std::vector<int> tree_states_[2], tree_cells_[2], tree_labels_[2], tree_index_[2], tree_histogram_;
+  mutable std::vector<TreeNode> tree_nodes_[2];
+  mutable std::vector<double> tree_counts_[2];
+  mutable int tree_samples_[2] = {0, 0}, tree_size_[2] = {0, 0};
+  mutable std::uint64_t tree_version_[2] = {0, 0};
+  mutable int tree_mode_[2] = {-1, -1};
   mutable Eigen::VectorXd belief_;                        // scratch for act() and observe()
   LearnerVerdict verdict_;
 };
