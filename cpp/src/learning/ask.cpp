@@ -147,7 +147,9 @@ AskDecision AskRule::decide(const Learner& learner, const int* states, const dou
     case AskGate::thesis: {
       d.doubt = 1.0 - learner.confidence(states, belief);
       const std::int64_t at = contradicted_at_[key(states)];
-      if (learner.evidence(states) < config_.evidence) ask(AskReason::unfamiliar);
+      const double evidence = learner.evidence(states);
+      informed_ = evidence > 0.0;
+      if (evidence < config_.evidence) ask(AskReason::unfamiliar);
       else if (at >= 0 && tick_ - at <= config_.contradiction_ticks) ask(AskReason::contradicted);
       else if (config_.budget > 0 ? budget_ask(d.doubt) : d.doubt > 1.0 - config_.tau) ask(AskReason::ambiguous);
       else if (config_.margin > 0 && best - second < config_.margin) ask(AskReason::ambiguous);
@@ -173,7 +175,7 @@ AskDecision AskRule::decide(const Learner& learner, const int* states, const dou
 void AskRule::observe(const int* states, int predicted, int datum) {
   if (datum < 0) return;
   if (config_.gate == AskGate::cba) remember_state(states);
-  if (predicted >= 0 && datum != predicted) contradicted_at_[key(states)] = tick_;
+  if (predicted >= 0 && datum != predicted && informed_) contradicted_at_[key(states)] = tick_;
 }
 
 std::string AskRule::state_json() const {

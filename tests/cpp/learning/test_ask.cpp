@@ -11,6 +11,7 @@
 #include "rapidadapt/learning/ask.hpp"
 #include "rapidadapt/learning/policy_learner.hpp"
 #include "rapidadapt/learning/preference_learner.hpp"
+#include "rapidadapt/learning/state_learner.hpp"
 #include "rapidadapt/loop/asking_teacher.hpp"
 #include "rapidadapt/loop/control_loop.hpp"
 #include "rapidadapt/world/arena.hpp"
@@ -49,6 +50,28 @@ TEST_CASE("thesis gate: unfamiliar, then ambiguous, then confident; a contradict
   CHECK(d.reason == AskReason::contradicted);
   for (int k = 0; k < config.contradiction_ticks; ++k) decide(rule, learner);
   CHECK_FALSE(decide(rule, learner).ask);  // the contradiction has aged out
+}
+
+TEST_CASE("thesis gate: a contradicted guess (no data held for the state) is no contradiction") {
+  // A state learner guesses in a state its policy was never taught; the user's other datum there
+  // is learned (and asked for while the state is unfamiliar), not taken as a change of mind. Where
+  // it was taught, the same contradiction keeps the robot asking.
+  StateLearner learner(3, {3});
+  AskConfig config;
+  config.budget = 0.0;
+  config.evidence = 1.0;
+  AskRule rule(config, learner);
+  const int taught[1] = {0}, guessed[1] = {2};
+  for (int k = 0; k < 30; ++k) learner.observe(taught, 0);
+  REQUIRE(learner.evidence(guessed) == 0.0);
+  CHECK(decide(rule, learner, guessed).reason == AskReason::unfamiliar);
+  rule.observe(guessed, 0, 1);  // the generalizer said 0, the user shows 1
+  learner.observe(guessed, 1);
+  for (int k = 0; k < 29; ++k) learner.observe(guessed, 1);
+  CHECK_FALSE(decide(rule, learner, guessed).ask);  // taught now and confident: no contradiction
+  CHECK(decide(rule, learner, taught).reason == AskReason::none);
+  rule.observe(taught, 0, 2);  // an informed choice contradicted
+  CHECK(decide(rule, learner, taught).reason == AskReason::contradicted);
 }
 
 TEST_CASE("budget mode: a stable state with one doubt gets only the probes, half the budget") {

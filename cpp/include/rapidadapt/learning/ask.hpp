@@ -9,7 +9,8 @@
 //           `evidence` kept data (Dirichlet mass); ambiguous: the degree of confidence (§4.1) of
 //           the best behavior is below `tau`, or the two best posteriors are within `margin`;
 //           contradicted: the user's datum differed from the robot's choice in this state within
-//           the last `contradiction_ticks` ticks. With budget > 0 (budget mode) tau is not fixed:
+//           the last `contradiction_ticks` ticks, where that choice was informed (the learner
+//           held data for the state: a generalizer's guess is no evidence of a change of mind). With budget > 0 (budget mode) tau is not fixed:
 //           it is set online, ThriftyDAgger-like, as the quantile of the doubt 1 - confidence over
 //           the last `budget_window` ticks that no other reason asked for: half the budget asks
 //           above its (1 - budget/2)-quantile, half as probes (one ask after 2/budget ticks
@@ -91,6 +92,9 @@ class AskRule {
   std::int64_t tick_ = 0;
   // contradicted: last contradiction tick per state key (a state's mixed-radix index modulo the table)
   std::vector<std::int64_t> contradicted_at_;
+  // Whether this tick's choice was informed (thesis gate: evidence(s) > 0), set by decide() for
+  // observe(): only an informed choice the user contradicts is evidence of a change of mind.
+  bool informed_ = true;
   // cba: the distinct demonstrated states (flat, sensors per row), and which keys are among them
   std::vector<int> seen_states_;
   std::vector<unsigned char> seen_key_;
