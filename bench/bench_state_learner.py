@@ -69,10 +69,10 @@ def time_learner(make, states, b, what: str) -> float:
 def full_tick_us(kind: str, seconds: float) -> float:
     spec = load_spec("policy_dynamic")
     spec["duration_s"] = seconds
-    if kind in VARIANT_OPTIONS:
+    if kind == "PolicyLearner":
+        spec["learner"] = {"kind": "policy", "behaviors": 3, "rule": spec["learner"]["rule"]}
+    else:
         spec["learner"].update(VARIANT_OPTIONS[kind])
-    elif kind == "policy":
-        spec["learner"] = {"kind": kind, "behaviors": 3, "rule": spec["learner"]["rule"]}
     loop = ra.Scenario.from_json(json.dumps(spec)).loop
     ticks = int(round(seconds * 20))
     start = time.perf_counter()
@@ -98,14 +98,14 @@ def main() -> None:
                 note = f"{name.split(' (')[0]} / PolicyLearner = {ratio(median(values), median(samples['PolicyLearner'])):.2f} in this run"
             rows.append(row(f"policy learner cost, {label} (policy_dynamic stream, {len(b)} ticks)", name, "ns", values,
                             ratio_to_ours=r if name == "PolicyLearner" else None, note=note))
-    kinds = {SCENARIO: SCENARIO, VDM: VDM, LEVELS: LEVELS, "policy": "PolicyLearner"}
-    full: dict[str, list[float]] = {kind: [] for kind in kinds}
+    full: dict[str, list[float]] = {kind: [] for kind in (*VARIANT_OPTIONS, "PolicyLearner")}
     for _ in range(blocks):
-        for kind in kinds:
+        for kind in full:
             full[kind].append(full_tick_us(kind, seconds / 3))
     for kind, values in full.items():
-        note = "" if kind == "policy" else f"StateLearner / PolicyLearner = {ratio(median(values), median(full['policy'])):.2f} in this run"
-        rows.append(row("full control tick, policy_dynamic (world + learner + teacher + log)", kinds[kind], "us", values, note=note))
+        note = "" if kind == "PolicyLearner" else \
+            f"StateLearner / PolicyLearner = {ratio(median(values), median(full['PolicyLearner'])):.2f} in this run"
+        rows.append(row("full control tick, policy_dynamic (world + learner + teacher + log)", kind, "us", values, note=note))
     write_rows(rows, args.json)
 
 

@@ -172,7 +172,6 @@ StateLearner::StateLearner(int m, std::vector<int> sensor_states, KeepingRule ru
   if (config_.generalizer == StateGeneralizer::tree) {
     const std::size_t samples = 2 * cap;  // every labelled state and its mirror image
     for (int q = 0; q < 2; ++q) {
-      tree_states_[q].assign(samples * n, 0);
       tree_cells_[q].assign(samples * n, 0);
       tree_labels_[q].assign(samples, 0);
       tree_index_[q].assign(samples, 0);
@@ -310,7 +309,8 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
   }
   if (predicted != b) note_surprise(k, b);
 
-  if (before >= 0 && before != b && in_lag(cell, current_)) {
+  const std::int64_t left_at = mode_left_[current_];
+  if (before >= 0 && before != b && left_at >= 0 && born_[cell] <= left_at && left_at - born_[cell] < config_.change_window) {
     // The cell was born in the last change_window observations before this mode was left: in
     // the lag between the user's change and its detection, so it most likely holds the policy
     // the mode was left for. Contradicting it is no evidence of a change: drop it and learn.
@@ -411,11 +411,6 @@ int StateLearner::note_recall(std::int64_t key, int mode, bool surprise) {
     distinct_surprises += hint_surprise_[a] && !seen_surprise;
   }
   return (distinct_surprises >= config_.recall_states ? 1 : 0) | (distinct >= config_.recall_states ? 2 : 0);
-}
-
-bool StateLearner::in_lag(std::size_t cell, int mode) const {
-  const std::int64_t left = mode_left_[mode], born = born_[cell];
-  return left >= 0 && born >= 0 && born <= left && left - born < config_.change_window;
 }
 
 bool StateLearner::same_policy(int a, int b, int at_least) const {
@@ -627,16 +622,11 @@ void StateLearner::fit_tree(int mode, int q) const {
   tree_version_[q] = labels_version_;
   const std::size_t n = sensor_states_.size();
   const std::vector<int>& mirror = config_.mirror;
-  int* st_out = tree_states_[q].data();
   int count = 0;
   const int m = behaviors();
   auto add = [&](const int* st, bool mirrored, int label) {
-    int* row = st_out + static_cast<std::size_t>(count) * n;
     int* cell = &tree_cells_[q][static_cast<std::size_t>(count) * n];
-    for (std::size_t i = 0; i < n; ++i) {
-      row[i] = mirrored ? st[n - 1 - i] : st[i];
-      cell[i] = (state_offset_[i] + row[i]) * m + label;
-    }
+    for (std::size_t i = 0; i < n; ++i) cell[i] = (state_offset_[i] + (mirrored ? st[n - 1 - i] : st[i])) * m + label;
     tree_labels_[q][count] = label;
     tree_index_[q][count] = count;
     ++count;
@@ -671,13 +661,11 @@ int StateLearner::grow_tree(int q, int begin, int end) const {
   const int m = behaviors();
   const std::size_t n = sensor_states_.size();
   const int node = tree_size_[q]++;
-  TreeNode& out = tree_nodes_[q][node];
-  out = TreeNode{};
+  tree_nodes_[q][node] = TreeNode{};
   double* counts = &tree_counts_[q][static_cast<std::size_t>(node) * m];
   std::fill(counts, counts + m, 0.0);
   const int* index = tree_index_[q].data();
   const int* labels = tree_labels_[q].data();
-  const int* st = tree_states_[q].data();
   for (int j = begin; j < end; ++j) counts[labels[index[j]]] += 1.0;
   int kinds = 0;
   for (int b = 0; b < m; ++b) kinds += counts[b] > 0.0;
@@ -718,10 +706,12 @@ int StateLearner::grow_tree(int q, int begin, int end) const {
     }
   }
   if (best_sensor < 0) return node;  // distinct states always split; kept for safety (a leaf)
+  // s_i <= v is a cell index below the first cell of level v + 1 of sensor i.
+  const int below = (state_offset_[best_sensor] + best_threshold + 1) * m;
   int* idx = tree_index_[q].data();
   int mid = begin;
   for (int j = begin; j < end; ++j) {
-    if (st[static_cast<std::size_t>(idx[j]) * n + static_cast<std::size_t>(best_sensor)] <= best_threshold) std::swap(idx[j], idx[mid++]);
+    if (cells[static_cast<std::size_t>(idx[j]) * n + static_cast<std::size_t>(best_sensor)] < below) std::swap(idx[j], idx[mid++]);
   }
   const int left = grow_tree(q, begin, mid);
   const int right = grow_tree(q, mid, end);

@@ -405,13 +405,10 @@ def experiment(builtin: str, out: Path, seeds: Sequence[int] = SEEDS, short: boo
         for seed in seeds:
             spec = with_overrides(base, seed=seed)
             own = spec["learner"]
-            spec["learner"] = {"kind": learner, "behaviors": own["behaviors"], "rule": own["rule"]}
-            if learner == "state":  # the scenario's own sizes, then the caller's
-                spec["learner"].update({k: own[k] for k in ("capacity", "change_states", "change_window", "modes", "recall_states",
-                                                           "merge_states", "distance", "temperature", "mirror", "generalizer",
-                                                           "mapped_expert")
-                                      if k in own})
-                spec["learner"].update(state_options or {})
+            if learner == "state":  # the scenario's own state learner, then the caller's options
+                spec["learner"] = {**own, "kind": "state", **(state_options or {})}
+            else:
+                spec["learner"] = {"kind": learner, "behaviors": own["behaviors"], "rule": own["rule"]}
             spec = load_spec_dict(spec)
             pr = run(spec)
             runs[learner][seed] = pr

@@ -211,8 +211,6 @@ class StateLearner final : public Learner {
   bool note_contradiction(std::int64_t key);
   int note_recall(std::int64_t key, int mode, bool surprise);  // bit 0: surprise route, bit 1: agreement
   bool same_policy(int a, int b, int at_least) const;  // labels agree wherever both hold one, in >= at_least states
-  // The cell (of mode `mode`) was born in the last change_window observations before a change left the mode.
-  bool in_lag(std::size_t cell, int mode) const;
   void declare_change(int hinted);  // hinted: the mode a recall names, -1 after a contradiction
   void clear_mode(int mode);
   void store_belief(std::size_t cell, double* out) const;
@@ -272,15 +270,15 @@ class StateLearner final : public Learner {
   std::uint64_t labels_version_ = 0;
   mutable std::uint64_t counted_version_[2] = {0, 0};
   mutable int counted_mode_[2] = {-1, -1};
-  // The tree of set q (generalizer = tree), sized at construction for 2 capacity samples: the
-  // samples' states (row-major, n each) and labels, an index permutation the growth partitions,
-  // the nodes (a leaf has sensor -1) with m label counts each, and the (sensor state x behavior)
-  // histogram of a split search. Fitted for mode tree_mode_[q] at labels_version_ tree_version_[q].
+  // The tree of set q (generalizer = tree), sized at construction for 2 capacity samples: per
+  // sample and sensor i its histogram cell (state_offset_[i] + s_i) * m + label (row-major, n
+  // each), the samples' labels, an index permutation the growth partitions, the nodes (a leaf has
+  // sensor -1) with m label counts each, and the (sensor state x behavior) histogram of a split
+  // search. Fitted for mode tree_mode_[q] at labels_version_ tree_version_[q].
   struct TreeNode {
     int sensor = -1, threshold = 0, left = -1, right = -1;
   };
-  // tree_cells_: per sample and sensor i the histogram cell (state_offset_[i] + s_i) * m + label.
-  mutable std::vector<int> tree_states_[2], tree_cells_[2], tree_labels_[2], tree_index_[2], tree_histogram_;
+  mutable std::vector<int> tree_cells_[2], tree_labels_[2], tree_index_[2], tree_histogram_;
   mutable std::vector<TreeNode> tree_nodes_[2];
   mutable std::vector<double> tree_counts_[2];
   mutable int tree_samples_[2] = {0, 0}, tree_size_[2] = {0, 0};
