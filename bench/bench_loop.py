@@ -11,7 +11,9 @@ Quiet timer: rapidadapt-run against the same executable built with Box2D's own s
 (rapidadapt-run-box2d-timers beside it, or RAPIDADAPT_RUN_BOX2D_TIMERS), on policy_static (the robot
 moves) and policy_static_thesis (mostly in contact); both must write the same log. RAPIDADAPT_RUN
 names the rapidadapt-run to measure (default: the one beside the Python running this).
-Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick)."""
+Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick), each
+beside an idle pacing loop (the same pacing, no tick) at the same rate and priority: what both
+show is the machine's scheduling, not the tick."""
 from __future__ import annotations
 
 import json
@@ -24,11 +26,13 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from protocol import median, parse_args, row, write_rows  # noqa: E402
+from protocol import median, parse_args, ratio, row, write_rows  # noqa: E402
 
 import rapidadapt as ra  # noqa: E402
+from rapidadapt import _bench  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+SPIN_US = 200.0  # ControlLoop's default spin_us (what rapidadapt-run paces with)
 
 
 def executable() -> str:
@@ -61,8 +65,9 @@ def exe_us_per_tick(seconds: float, scenario: str = "policy_static_thesis", exe:
 
 def timer_rows(quick: bool) -> list[dict]:
     """rapidadapt-run's tick with the quiet b2Timer (cpp/apps/box2d_timer.cpp) against the same
-    executable with Box2D's timers, on policy_static (the robot moves among the box and walls) and
-    policy_static_thesis (pinned to a wall: in contact), interleaved rounds, same duration."""
+    executable with Box2D's timers, on policy_static (the robot moves among the box and walls),
+    policy_dynamic (three wanderers, the state learner's tree) and policy_static_thesis (pinned to
+    a wall: in contact), interleaved rounds, same duration."""
     other = executable_with_box2d_timers()
     if other is None:
         print("bench_loop: rapidadapt-run-box2d-timers not built (ninja -C build/dev rapidadapt-run-box2d-timers); "
@@ -70,7 +75,7 @@ def timer_rows(quick: bool) -> list[dict]:
         return []
     seconds, blocks = (300.0, 3) if quick else (600.0, 7)  # long enough that the contact phase counts
     rows = []
-    for scenario in ("policy_static", "policy_static_thesis"):
+    for scenario in ("policy_static", "policy_dynamic", "policy_static_thesis"):
         with tempfile.TemporaryDirectory() as tmp:  # the timers only time: both write the same log
             logs = [Path(tmp) / "quiet.csv", Path(tmp) / "box2d.csv"]
             for log, exe in zip(logs, (None, other)):
@@ -174,25 +179,33 @@ def tick_rows(quick: bool) -> list[dict]:
 
 def lateness_rows(quick: bool) -> list[dict]:
     """Realtime lateness at 20 and 200 Hz, at normal priority and with --priority 10 (SCHED_FIFO,
-    memory locked), one after the other."""
+    memory locked), one after the other; each beside the baseline that tells the machine's share
+    from the tick's: a loop that paces exactly as realtime pacing does and runs no tick
+    (_bench.time_idle_pacing), right after it, at the same rate and priority."""
     rows = []
     duration = 1.0 if quick else 60.0
     for rate in (20, 200):
-        for label, extra in (("normal priority", ()), ("--priority 10", ("--priority", 10))):
+        for label, priority in (("normal priority", 0), ("--priority 10", 10)):
+            extra = ("--priority", "10") if priority else ()
             proc = subprocess.run([executable(), "policy_static", "--pacing", "realtime", "--rate", str(rate), "--duration",
-                                   str(duration), "--no-progress", "--json", *map(str, extra)],
+                                   str(duration), "--no-progress", "--json", *extra],
                                   capture_output=True, text=True, check=True)
             summary = json.loads(proc.stdout)
             late = summary["lateness_us"]
-            permitted = "not permitted" not in proc.stderr
+            idle = _bench.time_idle_pacing(float(rate), duration, SPIN_US, priority)
             name = f"realtime lateness at {rate} Hz over {duration:g} s, {label}"
             note = f"{late['overruns']} overruns, {summary['ticks']} ticks"
-            if extra and not permitted:
+            idle_note = f"{idle['ticks']} empty ticks, paced as rapidadapt-run paces (sleep to {SPIN_US:g} us before, then spin)"
+            if priority and "not permitted" in proc.stderr:
                 note += "; SCHED_FIFO not permitted here: ran at normal priority"
-            rows.append(row(name, "p50", "us", [late["p50"]]))
-            rows.append(row(name, "p99", "us", [late["p99"]], target="<= 100 us", meets_target=late["p99"] <= 100.0,
-                            note=note))
-            rows.append(row(name, "max", "us", [late["max"]]))
+            if priority and not idle["realtime"]:
+                idle_note += "; SCHED_FIFO not permitted here: ran at normal priority"
+            for q in ("p50", "p99", "max"):
+                target = dict(target="<= 100 us", meets_target=late["p99"] <= 100.0) if q == "p99" else {}
+                rows.append(row(name, f"rapidadapt-run policy_static, {q}", "us", [late[q]], ratio_to_ours=1.0,
+                                note=note if q == "p99" else "", **target))
+                rows.append(row(name, f"idle pacing loop (no tick), {q}", "us", [idle[q]],
+                                ratio_to_ours=ratio(idle[q], late[q]), note=idle_note if q == "p99" else ""))
     return rows
 
 

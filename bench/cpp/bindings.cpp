@@ -13,6 +13,7 @@
 #include "arrays.hpp"
 #include "core_timing.hpp"
 #include "network_timing.hpp"
+#include "pacing_timing.hpp"
 #include "world_timing.hpp"
 
 namespace py = pybind11;
@@ -37,6 +38,20 @@ PYBIND11_MODULE(_bench, m) {
   m.def("confidence_paths", &confidence_paths,
         "The evaluation paths time_confidence_change_ns accepts on this CPU and build.");
   m.def("timing_sink", &timing_sink, "Sum of every kernel's results (keeps the work observable).");
+  m.def("time_idle_pacing",
+        [](double rate_hz, double seconds, double spin_us, int priority) {
+          IdlePacingLateness r;
+          {
+            py::gil_scoped_release release;
+            r = time_idle_pacing(rate_hz, seconds, spin_us, priority);
+          }
+          return py::dict("p50"_a = r.p50_us, "p99"_a = r.p99_us, "max"_a = r.max_us, "ticks"_a = r.ticks,
+                          "realtime"_a = r.realtime, "locked"_a = r.locked);
+        },
+        "rate_hz"_a, "seconds"_a, "spin_us"_a = 200.0, "priority"_a = 0,
+        "Lateness (us: p50, p99, max) of a loop that paces as ControlLoop's realtime pacing and does "
+        "nothing else; priority 1..99 runs it SCHED_FIFO with memory locked where permitted (realtime, "
+        "locked say whether it was).");
 
   m.def("time_world_ticks", &time_world_ticks, "world"_a, "ticks"_a, "dt"_a = 0.05, "behavior"_a = -1,
         "Nanoseconds per world tick (apply + advance(dt)), timed in a C++ loop; behavior < 0: the "

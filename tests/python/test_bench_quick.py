@@ -109,3 +109,70 @@ def test_quick_results_go_elsewhere():
     assert quick.results.parent.parent == REPO / "build"
     chosen = runner.parse_args(["--quick", "--results", "elsewhere.md", "--json-dir", "j"])
     assert chosen.results.name == "elsewhere.md" and chosen.json_dir.name == "j"
+
+
+def test_profile_rows_explain_the_misses(quick_run):
+    """bench_profile: the tick's parts, the confidence kernel's instruction budget, the polytree
+    work model (ours never recomputes fewer messages than the fewest an exact pass needs)."""
+    import shutil
+    rows = quick_run[1]["bench_profile"]
+    work = {r["implementation"]: r["median"] for r in by_benchmark(rows, "profile of a query on a large polytree") if "work" in r["benchmark"]}
+    assert work["messages ours recomputes"] >= work["messages any exact incremental pass recomputes (paths changed -> target)"] > 0
+    assert work["CPT entries those messages read, ours"] >= work["CPT entries, the fewest"] > 0
+    if shutil.which("valgrind"):
+        conf = {r["implementation"]: r["median"] for r in by_benchmark(rows, "profile of the confidence change")}
+        per_eval = next(v for k, v in conf.items() if k.startswith("instructions per evaluation (m = 3)"))
+        assert 50 < per_eval < 5000  # a real count of a real kernel, not a stub
+    ticks = by_benchmark(rows, "profile of the full control tick")
+    if ticks:  # perf works here
+        parts = {r["implementation"]: r["median"] for r in ticks if r["unit"] == "%"}
+        assert parts["the tick (ControlLoop::tick)"] == 100.0
+        assert all(0 < v <= 100.0 for v in parts.values())
+
+
+def test_idle_pacing_kernel_contract():
+    """The realtime baseline paces the ticks it was asked for and refuses what it cannot do."""
+    from rapidadapt import _bench
+    late = _bench.time_idle_pacing(100.0, 0.2)
+    assert late["ticks"] == 20 and late["max"] >= late["p99"] >= late["p50"] >= 0.0 and not late["realtime"]
+    for bad, what in (((0.5, 1.0), "rate_hz"), ((20.0, 0.0), "seconds"), ((20.0, 1.0, -1.0), "spin_us"),
+                      ((20.0, 1.0, 200.0, 100), "priority")):
+        with pytest.raises(ValueError, match=what):
+            _bench.time_idle_pacing(*bad)
+
+
+def test_profile_work_model_against_brute_force():
+    """message_work's fewest messages per query: an edge is needed exactly when cutting it separates
+    the target from a changed variable (brute force over every edge, row by row)."""
+    import sys as _sys
+    import numpy as np
+    _sys.path.insert(0, str(REPO / "bench"))
+    import bench_network
+    import bench_profile
+    spec = bench_network.polytree_spec(np.random.default_rng(3), 12, n=30, observed=6)
+    n = len(spec.cards)
+    edges = [(p, v) for v in range(n) for p in spec.parents[v]]
+
+    def reach(cut):
+        adj = [[] for _ in range(n)]
+        for e in edges:
+            if e != cut:
+                adj[e[0]].append(e[1])
+                adj[e[1]].append(e[0])
+        seen, todo = {spec.target}, [spec.target]
+        while todo:
+            for y in adj[todo.pop()]:
+                if y not in seen:
+                    seen.add(y)
+                    todo.append(y)
+        return seen
+
+    cut_reach = {e: reach(e) for e in edges}
+    total, last = 0, None
+    for r in spec.states:
+        changed = [v for k, v in enumerate(spec.observed) if last is None or r[k] != last[k]]
+        last = r
+        total += sum(1 for e in edges if any(v not in cut_reach[e] for v in changed))
+    work = bench_profile.message_work(spec)
+    assert work["fewest"] == pytest.approx(total / len(spec.states))
+    assert work["ours"] >= work["fewest"]
