@@ -126,8 +126,8 @@ def test_profile_rows_explain_the_misses(quick_run):
     ticks = by_benchmark(rows, "profile of the full control tick")
     if ticks:  # perf works here
         parts = {r["implementation"]: r["median"] for r in ticks if r["unit"] == "%"}
-        assert parts["the tick (ControlLoop::tick)"] == 100.0
-        assert all(0 < v <= 100.0 for v in parts.values())
+        assert parts["the tick (ControlLoop::tick)"] == pytest.approx(100.0)
+        assert all(0 < v <= 100.0 + 1e-9 for v in parts.values())
 
 
 def test_idle_pacing_kernel_contract():
