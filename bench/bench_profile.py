@@ -126,7 +126,8 @@ TICK_PARTS = [
     ("learning (ControlLoop::observe: the demonstration)", "rapidadapt::ControlLoop::observe"),
     ("  EvidenceStore::offer (the keeping rule)", "rapidadapt::EvidenceStore::offer"),
     ("inference (StateLearner::posterior)", "rapidadapt::StateLearner::posterior"),
-    ("  StateLearner::grow_tree (refits of the tree after a new label)", "rapidadapt::StateLearner::grow_tree"),
+    ("  StateLearner::expand_tree_node (the tree's splits, grown as queries reach them)",
+     "rapidadapt::StateLearner::expand_tree_node"),
     ("inference (PolicyLearner::posterior_unchecked)", "rapidadapt::PolicyLearner::posterior_unchecked"),
     ("teacher (Teacher::command)", "rapidadapt::Teacher::command"),
 ]

@@ -611,7 +611,11 @@ double StateLearner::tree_votes(const int* states, int mode, int q, Eigen::Vecto
   if (tree_samples_[q] == 0) return std::numeric_limits<double>::infinity();
   int node = 0;
   const std::vector<TreeNode>& nodes = tree_nodes_[q];
-  while (nodes[node].sensor >= 0) node = states[nodes[node].sensor] <= nodes[node].threshold ? nodes[node].left : nodes[node].right;
+  for (;;) {
+    if (nodes[node].sensor == kUnexpanded) expand_tree_node(q, node);
+    if (nodes[node].sensor < 0) break;
+    node = states[nodes[node].sensor] <= nodes[node].threshold ? nodes[node].left : nodes[node].right;
+  }
   const int m = behaviors();
   for (int b = 0; b < m; ++b) votes[b] = tree_counts_[q][static_cast<std::size_t>(node) * m + b];
   return 0.0;
@@ -651,17 +655,26 @@ void StateLearner::fit_tree(int mode, int q) const {
   }
   tree_samples_[q] = count;
   tree_size_[q] = 0;
-  if (count > 0) grow_tree(q, 0, count);
+  if (count > 0) new_tree_node(q, 0, count);
 }
 
-int StateLearner::grow_tree(int q, int begin, int end) const {
+int StateLearner::new_tree_node(int q, int begin, int end) const {
+  const int node = tree_size_[q]++;
+  TreeNode& t = tree_nodes_[q][node];  // the vector does not reallocate (sized at construction)
+  t = TreeNode{};
+  t.begin = begin;
+  t.end = end;
+  return node;
+}
+
+void StateLearner::expand_tree_node(int q, int node) const {
   // CART with the Gini criterion. Every sample is a distinct state (a mirror image that is a
   // labelled state is left out), so the growth ends with pure leaves; a split is taken even when
   // it lowers no impurity, since the splits below it may (the policies' rules combine sensors).
   const int m = behaviors();
   const std::size_t n = sensor_states_.size();
-  const int node = tree_size_[q]++;
-  tree_nodes_[q][node] = TreeNode{};
+  const int begin = tree_nodes_[q][node].begin, end = tree_nodes_[q][node].end;
+  tree_nodes_[q][node].sensor = -1;  // a leaf unless a split is found
   double* counts = &tree_counts_[q][static_cast<std::size_t>(node) * m];
   std::fill(counts, counts + m, 0.0);
   const int* index = tree_index_[q].data();
@@ -669,7 +682,7 @@ int StateLearner::grow_tree(int q, int begin, int end) const {
   for (int j = begin; j < end; ++j) counts[labels[index[j]]] += 1.0;
   int kinds = 0;
   for (int b = 0; b < m; ++b) kinds += counts[b] > 0.0;
-  if (kinds <= 1) return node;
+  if (kinds <= 1) return;
   const double total = end - begin;
   double best = std::numeric_limits<double>::infinity();
   int best_sensor = -1, best_threshold = 0;
@@ -705,7 +718,7 @@ int StateLearner::grow_tree(int q, int begin, int end) const {
       if (impurity < best - 1e-12) best = impurity, best_sensor = static_cast<int>(i), best_threshold = v;
     }
   }
-  if (best_sensor < 0) return node;  // distinct states always split; kept for safety (a leaf)
+  if (best_sensor < 0) return;  // distinct states always split; kept for safety (a leaf)
   // s_i <= v is a cell index below the first cell of level v + 1 of sensor i.
   const int below = (state_offset_[best_sensor] + best_threshold + 1) * m;
   int* idx = tree_index_[q].data();
@@ -713,14 +726,13 @@ int StateLearner::grow_tree(int q, int begin, int end) const {
   for (int j = begin; j < end; ++j) {
     if (cells[static_cast<std::size_t>(idx[j]) * n + static_cast<std::size_t>(best_sensor)] < below) std::swap(idx[j], idx[mid++]);
   }
-  const int left = grow_tree(q, begin, mid);
-  const int right = grow_tree(q, mid, end);
-  TreeNode& done = tree_nodes_[q][node];  // the vector does not reallocate (sized at construction)
+  const int left = new_tree_node(q, begin, mid);
+  const int right = new_tree_node(q, mid, end);
+  TreeNode& done = tree_nodes_[q][node];
   done.sensor = best_sensor;
   done.threshold = best_threshold;
   done.left = left;
   done.right = right;
-  return node;
 }
 
 int StateLearner::answer(const int* states, int slot, double* out, int& nearest, int& mapped) const {

@@ -206,7 +206,8 @@ class StateLearner final : public Learner {
     return config_.generalizer == StateGeneralizer::tree ? tree_votes(states, mode, q, votes) : nearest_votes(states, mode, q, votes);
   }
   void fit_tree(int mode, int q) const;
-  int grow_tree(int q, int begin, int end) const;  // the node for samples [begin, end) of set q
+  int new_tree_node(int q, int begin, int end) const;  // an unexpanded node for samples [begin, end) of set q
+  void expand_tree_node(int q, int node) const;       // its split (two unexpanded children) or a leaf
   void note_surprise(std::int64_t key, int b);
   bool note_contradiction(std::int64_t key);
   int note_recall(std::int64_t key, int mode, bool surprise);  // bit 0: surprise route, bit 1: agreement
@@ -272,11 +273,15 @@ class StateLearner final : public Learner {
   mutable int counted_mode_[2] = {-1, -1};
   // The tree of set q (generalizer = tree), sized at construction for 2 capacity samples: per
   // sample and sensor i its histogram cell (state_offset_[i] + s_i) * m + label (row-major, n
-  // each), the samples' labels, an index permutation the growth partitions, the nodes (a leaf has
-  // sensor -1) with m label counts each, and the (sensor state x behavior) histogram of a split
-  // search. Fitted for mode tree_mode_[q] at labels_version_ tree_version_[q].
+  // each), the samples' labels, an index permutation the growth partitions, the nodes with m label
+  // counts each, and the (sensor state x behavior) histogram of a split search. Fitted for mode
+  // tree_mode_[q] at labels_version_ tree_version_[q]. Grown lazily: a node is split only when a
+  // query reaches it (sensor kUnexpanded until then; a leaf has sensor -1). A node's split depends
+  // only on its own samples, so the nodes a query meets are the ones the whole tree would have.
+  static constexpr int kUnexpanded = -2;
   struct TreeNode {
-    int sensor = -1, threshold = 0, left = -1, right = -1;
+    int sensor = kUnexpanded, threshold = 0, left = -1, right = -1;
+    int begin = 0, end = 0;  // its samples: tree_index_[q][begin, end)
   };
   mutable std::vector<int> tree_cells_[2], tree_labels_[2], tree_index_[2], tree_histogram_;
   mutable std::vector<TreeNode> tree_nodes_[2];
