@@ -34,8 +34,14 @@ struct Wanderer {
   b2Body* body = nullptr;
   WandererSpec spec;
   double heading = 0.0;
+  double cos_heading = 1.0, sin_heading = 0.0;  // of heading: read every sub-step, changed on a turn
   double next_turn = 0.0;
   Rng rng;
+  void turn_to(double h) {
+    heading = h;
+    cos_heading = std::cos(h);
+    sin_heading = std::sin(h);
+  }
 };
 
 std::string num(double v) {
@@ -190,22 +196,22 @@ void steer(Wanderer& w, double now, const Arena& arena) {
     e->contact->GetWorldManifold(&m);
     double nx = m.normal.x, ny = m.normal.y;  // from fixture A to fixture B
     if (e->contact->GetFixtureB()->GetBody() == w.body) nx = -nx, ny = -ny;
-    const double dx = std::cos(w.heading), dy = std::sin(w.heading);
+    const double dx = w.cos_heading, dy = w.sin_heading;
     const double into = dx * nx + dy * ny;
-    if (into > 0) w.heading = std::atan2(dy - 2 * into * ny, dx - 2 * into * nx);
+    if (into > 0) w.turn_to(std::atan2(dy - 2 * into * ny, dx - 2 * into * nx));
   }
   if (w.spec.clearance > 0) {
     const b2Vec2 p = w.body->GetPosition();
     const double margin = w.spec.radius + w.spec.clearance;
-    double dx = std::cos(w.heading), dy = std::sin(w.heading);
+    double dx = w.cos_heading, dy = w.sin_heading;
     const bool flip_x = (p.x < arena.xmin + margin && dx < 0) || (p.x > arena.xmax - margin && dx > 0);
     const bool flip_y = (p.y < arena.ymin + margin && dy < 0) || (p.y > arena.ymax - margin && dy > 0);
     if (flip_x) dx = -dx;
     if (flip_y) dy = -dy;
-    if (flip_x || flip_y) w.heading = std::atan2(dy, dx);
+    if (flip_x || flip_y) w.turn_to(std::atan2(dy, dx));
   }
   if (w.spec.turn_interval > 0 && now >= w.next_turn) {
-    w.heading = wrap_angle(w.heading + w.spec.turn_jitter * (2 * w.rng.uniform() - 1));
+    w.turn_to(wrap_angle(w.heading + w.spec.turn_jitter * (2 * w.rng.uniform() - 1)));
     w.next_turn += w.spec.turn_interval;
   }
 }
@@ -232,7 +238,7 @@ Wanderer add_wanderer(b2World& bw, const WandererSpec& spec, std::uint64_t world
   fd.friction = 0.0f;
   wd.body->CreateFixture(&fd);
   wd.spec = spec;
-  wd.heading = spec.heading;
+  wd.turn_to(spec.heading);
   wd.rng.seed_with(mix_seed(world_seed, spec.seed + 1));
   wd.next_turn = spec.turn_interval;
   return wd;
@@ -413,7 +419,7 @@ void World::step(float h) {
   r->SetAngularVelocity(float(command_.omega));
   for (auto& w : physics_->wanderers) {
     const float s = float(w.spec.speed);
-    w.body->SetLinearVelocity(b2Vec2(s * float(std::cos(w.heading)), s * float(std::sin(w.heading))));
+    w.body->SetLinearVelocity(b2Vec2(s * float(w.cos_heading), s * float(w.sin_heading)));
   }
   physics_->world.Step(h, config_.velocity_iterations, config_.position_iterations);
   for (auto& w : physics_->wanderers) steer(w, time_, arena_);  // random turns at whole advance times
