@@ -84,13 +84,18 @@ double time_full_passes(BeliefNetwork& net, int target, int repeats) {
   if (repeats < 1) throw std::invalid_argument("time_full_passes: repeats must be >= 1");
   net.compile();
   net.clear_evidence();
-  std::vector<Eigen::VectorXd> ones;
-  for (int v = 0; v < net.size(); ++v) ones.push_back(Eigen::VectorXd::Ones(net.cardinality(v)));
+  // Every variable's ones vector in one buffer: the loop adds no scattered reads of its own.
+  std::vector<double> ones;
+  std::vector<std::size_t> at;
+  for (int v = 0; v < net.size(); ++v) {
+    at.push_back(ones.size());
+    ones.insert(ones.end(), static_cast<std::size_t>(net.cardinality(v)), 1.0);
+  }
   volatile double sink = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (int rep = 0; rep < repeats; ++rep) {
     for (int v = 0; v < net.size(); ++v) {
-      if (rep % 2 == 0) net.set_likelihood(v, ones[v]);
+      if (rep % 2 == 0) net.set_likelihood(v, Eigen::Map<const Eigen::VectorXd>(ones.data() + at[v], net.cardinality(v)));
       else net.clear_evidence(v);
     }
     sink = sink + net.belief(target)[0];

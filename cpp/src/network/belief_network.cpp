@@ -71,7 +71,9 @@ int BeliefNetwork::add_variable(const std::string& name, int card) {
   nodes_.push_back(std::move(n));
   kind_.push_back(kNone);
   state_.push_back(-1);
-  soft_.push_back(Eigen::VectorXd::Ones(card));
+  card_.push_back(card);
+  soft_at_.push_back(static_cast<Eigen::Index>(soft_values_.size()));
+  soft_values_.insert(soft_values_.end(), static_cast<std::size_t>(card), 1.0);
   uf_parent_.push_back(size() - 1);
   uf_size_.push_back(1);
   invalidate_structure();
@@ -386,19 +388,21 @@ void BeliefNetwork::set_fast_path(bool on) {
 // --- evidence ----------------------------------------------------------------------------------
 
 void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood) {
-  const Node& n = node(var);
-  if (likelihood.size() != n.card) {
-    fail("likelihood of '" + n.name + "' has " + std::to_string(likelihood.size()) +
-         " entries; expected " + std::to_string(n.card) + " (one per state)");
+  if (static_cast<size_t>(var) >= nodes_.size()) bad_index(var);
+  // card_ rather than nodes_[var].card: on a large network the hot path reads flat arrays only.
+  const int card = card_[var];
+  auto fail_here = [&](const std::string& what) { fail("likelihood of '" + nodes_[var].name + "' " + what); };
+  if (likelihood.size() != card) {
+    fail_here("has " + std::to_string(likelihood.size()) + " entries; expected " + std::to_string(card) + " (one per state)");
   }
   double sum = 0.0;
   for (Eigen::Index i = 0; i < likelihood.size(); ++i) {
-    if (!std::isfinite(likelihood[i])) fail("likelihood of '" + n.name + "' has a non-finite entry (NaN or inf); entries must be finite and >= 0");
-    if (likelihood[i] < 0.0) fail("likelihood of '" + n.name + "' has a negative entry; entries must be >= 0");
+    if (!std::isfinite(likelihood[i])) fail_here("has a non-finite entry (NaN or inf); entries must be finite and >= 0");
+    if (likelihood[i] < 0.0) fail_here("has a negative entry; entries must be >= 0");
     sum += likelihood[i];
   }
-  if (!(sum > 0.0)) fail("likelihood of '" + n.name + "' is all zero; at least one state must be possible");
-  soft_[var] = likelihood;
+  if (!(sum > 0.0)) fail_here("is all zero; at least one state must be possible");
+  Eigen::Map<Eigen::VectorXd>(soft_values_.data() + soft_at_[var], card) = likelihood;
   kind_[var] = kSoft;
   state_[var] = -1;
   if (compiled_) {
@@ -408,7 +412,7 @@ void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::Vector
 }
 
 // A new evidence kind without the range checks (the batch's rows; kSoft: back to the vector kept
-// in soft_), marked changed only when it differs.
+// in soft_values_), marked changed only when it differs.
 void BeliefNetwork::set_state(int var, EvidenceKind kind, int state) {
   if (kind == kNone) state = -1;
   if (kind_[var] == kind && state_[var] == state) return;
@@ -441,7 +445,7 @@ bool BeliefNetwork::has_likelihood(int var) const {
 
 Eigen::VectorXd BeliefNetwork::likelihood(int var) const {
   const Node& n = node(var);
-  if (kind_[var] == kSoft) return soft_[var];
+  if (kind_[var] == kSoft) return Eigen::Map<const Eigen::VectorXd>(soft_values_.data() + soft_at_[var], n.card);
   if (kind_[var] == kHard) return Eigen::VectorXd::Unit(n.card, state_[var]);
   return Eigen::VectorXd::Ones(n.card);
 }

@@ -236,7 +236,7 @@ void BeliefNetwork::belief_batch(const BeliefQuery& query, const std::int64_t* s
 }
 
 // Only the variables whose evidence differs are marked changed; soft evidence is untouched by a
-// batch (a row sets hard evidence or none), so its vector is still in soft_.
+// batch (a row sets hard evidence or none), so its vector is still in soft_values_.
 void BeliefNetwork::restore_observed(const BeliefQuery& query) {
   for (size_t j = 0; j < query.observed.size(); ++j) {
     const int v = query.observed[j];

@@ -83,7 +83,7 @@ class BeliefNetwork {
   // Inline: the hot part of a query loop; anything out of range goes to the checked path.
   void set_evidence(int var, int state) {
     if (static_cast<size_t>(var) >= nodes_.size() ||
-        static_cast<unsigned>(state) >= static_cast<unsigned>(nodes_[var].card)) {
+        static_cast<unsigned>(state) >= static_cast<unsigned>(card_[var])) {
       bad_evidence(var, state);
     }
     if (kind_[var] == kHard && state_[var] == state) return;  // unchanged: nothing to recompute
@@ -187,7 +187,7 @@ class BeliefNetwork {
     switch (kind_[var]) {
       case kNone: for (int i = 0; i < c; ++i) e[i] = 1.0; break;
       case kHard: for (int i = 0; i < c; ++i) e[i] = (i == state_[var]) ? 1.0 : 0.0; break;
-      case kSoft: for (int i = 0; i < c; ++i) e[i] = soft_[var][i]; break;
+      case kSoft: for (int i = 0; i < c; ++i) e[i] = soft_values_[soft_at_[var] + i]; break;
     }
   }
   // var's evidence or CPT changed: its component's downward messages and beliefs are stale, and so
@@ -249,7 +249,9 @@ class BeliefNetwork {
   // Evidence, kept across recompiles: kind, hard state, soft vector (sized at add_variable).
   std::vector<EvidenceKind> kind_;
   std::vector<int> state_;
-  std::vector<Eigen::VectorXd> soft_;
+  std::vector<int> card_;              // var -> its cardinality (as nodes_[var].card, flat)
+  std::vector<double> soft_values_;    // every variable's soft vector, one after the other
+  std::vector<Eigen::Index> soft_at_;  // var -> where its card entries start in soft_values_
   std::vector<double> scratch_;  // batch: the base product of the fast path
   std::vector<int> saved_;       // batch: evidence kind and state of the observed variables
   std::vector<double> ones_;             // read-only ones, as long as the largest cardinality
