@@ -176,3 +176,24 @@ def test_profile_work_model_against_brute_force():
     work = bench_profile.message_work(spec)
     assert work["fewest"] == pytest.approx(total / len(spec.states))
     assert work["ours"] >= work["fewest"]
+
+
+def test_readme_bench_excerpt_is_computed_from_results():
+    """Every figure of the README's performance excerpt is a cell of the committed
+    bench/results.md: regenerating the block from it changes nothing."""
+    import sys as _sys
+    if str(REPO) not in _sys.path:
+        _sys.path.insert(0, str(REPO))
+    excerpt = importlib.import_module("bench.readme_excerpt")
+    assert excerpt.update(REPO / "README.md", REPO / "bench" / "results.md", check=True), \
+        "README's bench excerpt is stale: run python -m bench.readme_excerpt"
+
+
+def test_readme_bench_excerpt_names_a_missing_row():
+    import sys as _sys
+    if str(REPO) not in _sys.path:
+        _sys.path.insert(0, str(REPO))
+    excerpt = importlib.import_module("bench.readme_excerpt")
+    text = (REPO / "bench" / "results.md").read_text().replace("### world tick (8 ray casts", "### renamed (8 ray casts")
+    with pytest.raises(KeyError, match="world tick"):
+        excerpt.block(text)
