@@ -11,6 +11,7 @@
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "rapidadapt/network/belief_network.hpp"
 
@@ -30,6 +31,23 @@ inline void normalise(double* v, int n) {
 // Up to three parents, the parent configurations are visited by nested loops in C order (the CPT
 // row order), each with its parent states: no per-row table lookups. Unused axes have card 1.
 constexpr int kNestedParents = 3;
+
+// A variable's cardinality as a compile-time constant where it is 2, 3 or 4 (the loops over its
+// states then unroll), else at run time: with_card(c, f) calls f(C) with C convertible to int.
+// The sums run in the same order either way, so the results are bit-identical.
+struct RuntimeCard {
+  int value;
+  constexpr operator int() const { return value; }
+};
+template <class F>
+inline void with_card(int c, F&& f) {
+  switch (c) {
+    case 2: f(std::integral_constant<int, 2>{}); break;
+    case 3: f(std::integral_constant<int, 3>{}); break;
+    case 4: f(std::integral_constant<int, 4>{}); break;
+    default: f(RuntimeCard{c});
+  }
+}
 
 template <class F>
 inline void for_each_row(const int* cards, F&& f) {
@@ -164,63 +182,66 @@ const double* BeliefNetwork::settle(int x) {
 
 void BeliefNetwork::compute_lambda(int x) {
   const Slot& s = slots_[x];
-  const int c = s.card;
   double* lam = buf_.data() + s.lambda;
   const double* e = buf_.data() + s.evidence;
-  for (int i = 0; i < c; ++i) lam[i] = e[i];
   const Link* out = links_.data() + s.links + s.parents;
-  for (int j = 0; j < s.children; ++j) {
-    const double* m = buf_.data() + out[j].lambda;
-    for (int i = 0; i < c; ++i) lam[i] *= m[i];
-  }
+  with_card(s.card, [&](auto c) {
+    for (int i = 0; i < int(c); ++i) lam[i] = e[i];
+    for (int j = 0; j < s.children; ++j) {
+      const double* m = buf_.data() + out[j].lambda;
+      for (int i = 0; i < int(c); ++i) lam[i] *= m[i];
+    }
+  });
 }
 
 void BeliefNetwork::compute_pi(int x) {
   const Slot& s = slots_[x];
   double* pi = buf_.data() + s.pi;
   const double* cpt = buf_.data() + s.cpt;
-  const int k = s.parents, c = s.card;
-  if (k == 0) {
-    for (int y = 0; y < c; ++y) pi[y] = cpt[y];
-    return;
-  }
-  for (int y = 0; y < c; ++y) pi[y] = 0.0;
-  if (k <= kNestedParents) {
-    const double* msg[kNestedParents];
-    int cards[kNestedParents];
-    nested_parents(x, -1, msg, cards);
-    for_each_row(cards, [&](int r, int a, int b, int d) {
-      const double q = msg[0][a] * msg[1][b] * msg[2][d];
-      if (q == 0.0) return;
-      const double* row = cpt + Eigen::Index(r) * c;
-      for (int y = 0; y < c; ++y) pi[y] += q * row[y];
-    });
-    return;
-  }
-  const Link* in = links_.data() + s.links;
-  const int* states = ints_.data() + s.row_states;
-  for (int r = 0; r < s.rows; ++r, states += k) {
-    double q = 1.0;
-    for (int i = 0; i < k; ++i) q *= buf_[in[i].pi + states[i]];
-    if (q == 0.0) continue;
-    const double* row = cpt + Eigen::Index(r) * c;
-    for (int y = 0; y < c; ++y) pi[y] += q * row[y];
-  }
+  const int k = s.parents;
+  with_card(s.card, [&](auto c) {
+    if (k == 0) {
+      for (int y = 0; y < int(c); ++y) pi[y] = cpt[y];
+      return;
+    }
+    for (int y = 0; y < int(c); ++y) pi[y] = 0.0;
+    if (k <= kNestedParents) {
+      const double* msg[kNestedParents];
+      int cards[kNestedParents];
+      nested_parents(x, -1, msg, cards);
+      for_each_row(cards, [&](int r, int a, int b, int d) {
+        const double q = msg[0][a] * msg[1][b] * msg[2][d];
+        if (q == 0.0) return;
+        const double* row = cpt + Eigen::Index(r) * int(c);
+        for (int y = 0; y < int(c); ++y) pi[y] += q * row[y];
+      });
+      return;
+    }
+    const Link* in = links_.data() + s.links;
+    const int* states = ints_.data() + s.row_states;
+    for (int r = 0; r < s.rows; ++r, states += k) {
+      double q = 1.0;
+      for (int i = 0; i < k; ++i) q *= buf_[in[i].pi + states[i]];
+      if (q == 0.0) continue;
+      const double* row = cpt + Eigen::Index(r) * int(c);
+      for (int y = 0; y < int(c); ++y) pi[y] += q * row[y];
+    }
+  });
 }
 
-// w_r = sum_x P(x | u_r) lambda(x): what x's side says about parent configuration r.
 void BeliefNetwork::compute_row_weights(int x) {
   const Slot& s = slots_[x];
-  const int c = s.card;
   const double* lam = buf_.data() + s.lambda;
   double* w = buf_.data() + s.row_weight;
   const double* cpt = buf_.data() + s.cpt;
-  for (int r = 0; r < s.rows; ++r) {
-    const double* row = cpt + Eigen::Index(r) * c;
-    double sum = 0.0;
-    for (int y = 0; y < c; ++y) sum += row[y] * lam[y];
-    w[r] = sum;
-  }
+  with_card(s.card, [&](auto c) {
+    for (int r = 0; r < s.rows; ++r) {
+      const double* row = cpt + Eigen::Index(r) * int(c);
+      double sum = 0.0;
+      for (int y = 0; y < int(c); ++y) sum += row[y] * lam[y];
+      w[r] = sum;
+    }
+  });
 }
 
 void BeliefNetwork::compute_bel(int x) {
@@ -238,18 +259,19 @@ void BeliefNetwork::compute_bel(int x) {
 
 void BeliefNetwork::send_pi(int x, int child_slot) {
   const Slot& s = slots_[x];
-  const int c = s.card;
   const Link* out = links_.data() + s.links + s.parents;
   double* msg = buf_.data() + out[child_slot].pi;
   const double* pi = buf_.data() + s.pi;
   const double* e = buf_.data() + s.evidence;
-  for (int i = 0; i < c; ++i) msg[i] = pi[i] * e[i];
-  for (int j = 0; j < s.children; ++j) {
-    if (j == child_slot) continue;
-    const double* m = buf_.data() + out[j].lambda;
-    for (int i = 0; i < c; ++i) msg[i] *= m[i];
-  }
-  normalise(msg, c);
+  with_card(s.card, [&](auto c) {
+    for (int i = 0; i < int(c); ++i) msg[i] = pi[i] * e[i];
+    for (int j = 0; j < s.children; ++j) {
+      if (j == child_slot) continue;
+      const double* m = buf_.data() + out[j].lambda;
+      for (int i = 0; i < int(c); ++i) msg[i] *= m[i];
+    }
+    normalise(msg, int(c));
+  });
 }
 
 void BeliefNetwork::send_lambda(int x, int parent_slot) {
