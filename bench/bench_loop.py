@@ -11,9 +11,9 @@ Quiet timer: rapidadapt-run against the same executable built with Box2D's own s
 (rapidadapt-run-box2d-timers beside it, or RAPIDADAPT_RUN_BOX2D_TIMERS), on policy_static (the robot
 moves) and policy_static_thesis (mostly in contact); both must write the same log. RAPIDADAPT_RUN
 names the rapidadapt-run to measure (default: the one beside the Python running this).
-Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (60 s each; 1 s in --quick), each
-beside an idle pacing loop (the same pacing, no tick) at the same rate and priority: what both
-show is the machine's scheduling, not the tick."""
+Lateness: rapidadapt-run with realtime pacing at 20 Hz and 200 Hz (3 interleaved blocks of 20 s
+each; 1 s in --quick), beside an idle pacing loop (the same pacing, no tick) at the same rate and
+priority: what both show is the machine's scheduling, not the tick."""
 from __future__ import annotations
 
 import json
@@ -179,33 +179,51 @@ def tick_rows(quick: bool) -> list[dict]:
 
 def lateness_rows(quick: bool) -> list[dict]:
     """Realtime lateness at 20 and 200 Hz, at normal priority and with --priority 10 (SCHED_FIFO,
-    memory locked), one after the other; each beside the baseline that tells the machine's share
-    from the tick's: a loop that paces exactly as realtime pacing does and runs no tick
-    (_bench.time_idle_pacing), right after it, at the same rate and priority."""
+    memory locked). Each beside its baseline, which tells the machine's share from the tick's: a
+    loop that paces exactly as realtime pacing does and runs no tick (_bench.time_idle_pacing), at
+    the same rate and priority. Both sides run in interleaved blocks (the order reversed every
+    other block), so that a busy spell of the machine reaches both; per block one p50, p99 and max
+    each, reported as median [min, max] over the blocks."""
     rows = []
-    duration = 1.0 if quick else 60.0
+    duration, blocks = (1.0, 1) if quick else (20.0, 3)
     for rate in (20, 200):
         for label, priority in (("normal priority", 0), ("--priority 10", 10)):
             extra = ("--priority", "10") if priority else ()
-            proc = subprocess.run([executable(), "policy_static", "--pacing", "realtime", "--rate", str(rate), "--duration",
-                                   str(duration), "--no-progress", "--json", *extra],
-                                  capture_output=True, text=True, check=True)
-            summary = json.loads(proc.stdout)
-            late = summary["lateness_us"]
-            idle = _bench.time_idle_pacing(float(rate), duration, SPIN_US, priority)
-            name = f"realtime lateness at {rate} Hz over {duration:g} s, {label}"
-            note = f"{late['overruns']} overruns, {summary['ticks']} ticks"
-            idle_note = f"{idle['ticks']} empty ticks, paced as rapidadapt-run paces (sleep to {SPIN_US:g} us before, then spin)"
-            if priority and "not permitted" in proc.stderr:
+            ours, idle, overruns, refused = [], [], 0, False
+
+            def run_ours():
+                nonlocal overruns, refused
+                proc = subprocess.run([executable(), "policy_static", "--pacing", "realtime", "--rate", str(rate),
+                                       "--duration", str(duration), "--no-progress", "--json", *extra],
+                                      capture_output=True, text=True, check=True)
+                summary = json.loads(proc.stdout)
+                overruns += summary["lateness_us"]["overruns"]
+                refused = refused or (priority > 0 and "not permitted" in proc.stderr)
+                ours.append(summary["lateness_us"])
+
+            def run_idle():
+                nonlocal refused
+                late = _bench.time_idle_pacing(float(rate), duration, SPIN_US, priority)
+                refused = refused or (priority > 0 and not late["realtime"])
+                idle.append(late)
+
+            for block in range(blocks):
+                for side in ((run_ours, run_idle) if block % 2 == 0 else (run_idle, run_ours)):
+                    side()
+            name = f"realtime lateness at {rate} Hz, {label} ({blocks} x {duration:g} s, interleaved)"
+            ticks = int(round(rate * duration))
+            note = f"{overruns} overruns; {ticks} ticks a block"
+            idle_note = f"empty ticks, paced as rapidadapt-run paces (sleep to {SPIN_US:g} us before, then spin); ratio pair by pair"
+            if refused:
                 note += "; SCHED_FIFO not permitted here: ran at normal priority"
-            if priority and not idle["realtime"]:
-                idle_note += "; SCHED_FIFO not permitted here: ran at normal priority"
             for q in ("p50", "p99", "max"):
-                target = dict(target="<= 100 us", meets_target=late["p99"] <= 100.0) if q == "p99" else {}
-                rows.append(row(name, f"rapidadapt-run policy_static, {q}", "us", [late[q]], ratio_to_ours=1.0,
+                mine, theirs = [b[q] for b in ours], [b[q] for b in idle]
+                target = dict(target="<= 100 us", meets_target=median(mine) <= 100.0) if q == "p99" else {}
+                rows.append(row(name, f"rapidadapt-run policy_static, {q}", "us", mine, ratio_to_ours=1.0,
                                 note=note if q == "p99" else "", **target))
-                rows.append(row(name, f"idle pacing loop (no tick), {q}", "us", [idle[q]],
-                                ratio_to_ours=ratio(idle[q], late[q]), note=idle_note if q == "p99" else ""))
+                rows.append(row(name, f"idle pacing loop (no tick), {q}", "us", theirs,
+                                ratio_to_ours=median([ratio(t, o) for t, o in zip(theirs, mine) if ratio(t, o) is not None] or [float("nan")]),
+                                note=idle_note if q == "p99" else ""))
     return rows
 
 

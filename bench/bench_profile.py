@@ -113,20 +113,20 @@ def has(*words):
 
 
 # Inclusive shares (a function with everything it calls) of the tick's parts, as perf's call graphs
-# (DWARF unwinding: Debian's Box2D has no frame pointers) give them. Indented: inside the line above.
+# (DWARF unwinding: Debian's Box2D has no frame pointers) give them. "a › b": b is inside a.
 TICK_PARTS = [
     ("the tick (ControlLoop::tick)", "rapidadapt::ControlLoop::tick"),
     ("physics (World::step: 3 Box2D Steps)", "rapidadapt::World::step"),
-    ("  b2World::Solve (islands, contact solver, body and fixture sync)", "b2World::Solve"),
-    ("    b2Body::SynchronizeFixtures (AABBs of the moved bodies)", "b2Body::SynchronizeFixtures"),
-    ("  b2World::SolveTOI (time of impact)", "b2World::SolveTOI"),
-    ("  b2ContactManager::Collide (narrow phase)", "b2ContactManager::Collide"),
-    ("  b2ContactManager::FindNewContacts (broad phase)", "b2ContactManager::FindNewContacts"),
+    ("physics › b2World::Solve (islands, contact solver, body and fixture sync)", "b2World::Solve"),
+    ("physics › b2World::Solve › b2Body::SynchronizeFixtures (AABBs of the moved bodies)", "b2Body::SynchronizeFixtures"),
+    ("physics › b2World::SolveTOI (time of impact)", "b2World::SolveTOI"),
+    ("physics › b2ContactManager::Collide (narrow phase)", "b2ContactManager::Collide"),
+    ("physics › b2ContactManager::FindNewContacts (broad phase)", "b2ContactManager::FindNewContacts"),
     ("sensing (World::sense_now: 8 ray casts)", "rapidadapt::World::sense_now"),
     ("learning (ControlLoop::observe: the demonstration)", "rapidadapt::ControlLoop::observe"),
-    ("  EvidenceStore::offer (the keeping rule)", "rapidadapt::EvidenceStore::offer"),
+    ("learning › EvidenceStore::offer (the keeping rule)", "rapidadapt::EvidenceStore::offer"),
     ("inference (StateLearner::posterior)", "rapidadapt::StateLearner::posterior"),
-    ("  StateLearner::expand_tree_node (the tree's splits, grown as queries reach them)",
+    ("inference › StateLearner::expand_tree_node (the tree's splits, grown as queries reach them)",
      "rapidadapt::StateLearner::expand_tree_node"),
     ("inference (PolicyLearner::posterior_unchecked)", "rapidadapt::PolicyLearner::posterior_unchecked"),
     ("teacher (Teacher::command)", "rapidadapt::Teacher::command"),
@@ -320,7 +320,7 @@ NETWORK_RULES = [
     ("messages: lambda(x), the children's product (compute_lambda)", has("compute_lambda")),
     ("schedule: stale paths, settle, evidence (update_upward, send_up, settle, set_evidence)",
      has("update_upward", "send_up", "send_down", "settle", "set_evidence", "changed", "write_evidence", "nested_parents")),
-    ("timing loop, other rapidadapt", lambda dso, kind, sym: "_bench" in dso and kind != "k"),
+    ("the rest of the timed call (compile before the loop, the loop's own code)", lambda dso, kind, sym: "_bench" in dso and kind != "k"),
     ("Python start-up and the rest (not in the timed loop)", lambda dso, kind, sym: True),
 ]
 

@@ -10,7 +10,6 @@ was not run, a renamed row) is an error that names it, not a blank.
 from __future__ import annotations
 
 import argparse
-import fnmatch
 import re
 import sys
 from pathlib import Path
@@ -47,11 +46,12 @@ class Results:
         self.tables, self.facts = parse(text)
 
     def row(self, benchmark: str, implementation: str) -> dict[str, str]:
-        """The row whose benchmark matches `benchmark` (a prefix, * matching anything; one such
-        table) and whose implementation is `implementation`."""
-        found = [b for b in self.tables if fnmatch.fnmatchcase(b, benchmark + "*")]
+        """The row whose benchmark is `benchmark`, or else matches it as a prefix (* matching
+        anything; one such table), and whose implementation is `implementation`."""
+        pattern = re.compile(".*".join(map(re.escape, benchmark.split("*"))))
+        found = [benchmark] if benchmark in self.tables else [b for b in self.tables if pattern.match(b)]
         if len(found) != 1:
-            raise KeyError(f"bench/results.md: {len(found)} tables start with {benchmark!r}; the excerpt needs one")
+            raise KeyError(f"bench/results.md: {len(found)} tables match {benchmark!r}; the excerpt needs one")
         rows = self.tables[found[0]]
         if implementation not in rows:
             raise KeyError(f"bench/results.md: table {found[0]!r} has no row {implementation!r} (rows: {sorted(rows)})")
@@ -62,6 +62,12 @@ class Results:
         r = self.row(benchmark, implementation)
         unit = {"us": "µs"}.get(r["unit"], r["unit"])
         return f"{r[column]} {unit}" if unit else r[column]
+
+    def spread(self, benchmark: str, implementation: str) -> str:
+        """median [min, max] with the unit."""
+        r = self.row(benchmark, implementation)
+        unit = {"us": "µs"}.get(r["unit"], r["unit"])
+        return f"{r['median']} [{r['min']}, {r['max']}] {unit}".rstrip()
 
     def ratio(self, benchmark: str, implementation: str) -> str:
         return self.row(benchmark, implementation)["ratio to ours"]
@@ -95,7 +101,7 @@ def rows(r: Results) -> list[tuple[str, str, str, str]]:
     tick = "full control tick, {}, rapidadapt-run: quiet b2Timer against Box2D's own"
     prof_tick = "profile of the full control tick, {}, rapidadapt-run"
     quiet = "rapidadapt-run (quiet b2Timer)"
-    late = "realtime lateness at {} Hz over * s, {}"
+    late = "realtime lateness at {} Hz, {} (*"
     learner = "policy learner cost, observe + posterior per tick"
     tree = "StateLearner (scenario: tree + mirror)"
 
@@ -103,12 +109,12 @@ def rows(r: Results) -> list[tuple[str, str, str, str]]:
         b = prof_tick.format(scenario)
         return "; ".join(f"{label} {r.value(b, impl)}" for label, impl in (
             ("physics", "physics (World::step: 3 Box2D Steps)"),
-            ("of it the contact solver", "  b2World::Solve (islands, contact solver, body and fixture sync)"),
+            ("of it b2World::Solve", "physics › b2World::Solve (islands, contact solver, body and fixture sync)"),
             ("sensing", "sensing (World::sense_now: 8 ray casts)")))
 
     def lateness(rate: int) -> str:
-        return " / ".join(f"{r.value(late.format(rate, p), 'rapidadapt-run policy_static, p99')} (idle loop "
-                          f"{r.value(late.format(rate, p), 'idle pacing loop (no tick), p99')})"
+        return " / ".join(f"{r.spread(late.format(rate, p), 'rapidadapt-run policy_static, p99')} (idle loop "
+                          f"{r.spread(late.format(rate, p), 'idle pacing loop (no tick), p99')})"
                           for p in ("normal priority", "--priority 10"))
 
     out = [
@@ -185,7 +191,8 @@ def rows(r: Results) -> list[tuple[str, str, str, str]]:
     out += [
         ("policy learner per tick, observe + posterior (a `policy_dynamic` stream)", "StateLearner " + r.value(learner, tree),
          "per-proposition PolicyLearner " + r.value(learner, "PolicyLearner") + " (" + r.ratio(learner, "PolicyLearner") + ")", ""),
-        ("realtime lateness p99 at 20 Hz, normal / `--priority 10`", lateness(20), "the idle loop: the same pacing, no tick",
+        ("realtime lateness p99 at 20 Hz, normal / `--priority 10`, median [min, max] of interleaved blocks", lateness(20),
+         "the idle loop: the same pacing, no tick",
          r.verdict(late.format(20, "normal priority"), "rapidadapt-run policy_static, p99")),
         ("same at 200 Hz", lateness(200), "", r.verdict(late.format(200, "normal priority"), "rapidadapt-run policy_static, p99")),
         ("adaptation after a switch, signal level, 20 Hz, clean teacher, 10 s / 60 s / 600 s intervals",
