@@ -465,23 +465,25 @@ void bind_state_learner(py::module_& m) {
                                  "(CART, Gini, grown to pure leaves; the labelled states of the query's leaf vote), with "
                                  "distance 'levels' and temperature 0. mapped_expert: the second expert (the previous mode's "
                                  "label through the map of labels between the modes) competes with the first; False: the "
-                                 "first always answers.")
+                                 "first always answers. recall_by_generalizer: at a change, a mode with no label at a "
+                                 "surprise's state is scored there by its generalizer's answer, at half a label's weight.")
       .def(py::init([](int capacity, int change_states, int change_window, int modes, int recall_states, int merge_states,
                        const std::string& distance, double temperature, std::vector<int> mirror, const std::string& generalizer,
-                       bool mapped_expert) {
+                       bool mapped_expert, bool recall_by_generalizer) {
              StateLearnerConfig c{capacity, change_states, change_window, modes, recall_states, merge_states};
              c.distance = distance_from_name(distance);
              c.temperature = temperature;
              c.mirror = std::move(mirror);
              c.generalizer = generalizer_from_name(generalizer);
              c.mapped_expert = mapped_expert;
+             c.recall_by_generalizer = recall_by_generalizer;
              c.validate();
              return c;
            }),
            py::arg("capacity") = 1024, py::arg("change_states") = 2, py::arg("change_window") = 200, py::arg("modes") = 4,
            py::arg("recall_states") = 2, py::arg("merge_states") = 8, py::arg("distance") = "levels", py::arg("temperature") = 0.0,
            py::arg("mirror") = std::vector<int>{}, py::arg("generalizer") = "nearest",
-           py::arg("mapped_expert") = true)
+           py::arg("mapped_expert") = true, py::arg("recall_by_generalizer") = false)
       .def_readonly("capacity", &StateLearnerConfig::capacity, "States held at most.")
       .def_readonly("change_states", &StateLearnerConfig::change_states,
                     "Distinct contradicted states that declare a policy change.")
@@ -500,14 +502,18 @@ void bind_state_learner(py::module_& m) {
                              "The generalizer's first expert: 'nearest' (the nearest labelled states) or 'tree' (a classification tree).")
       .def_readonly("mapped_expert", &StateLearnerConfig::mapped_expert,
                     "Whether the mapped expert (the previous mode's label through the label map) competes with the first.")
+      .def_readonly("recall_by_generalizer", &StateLearnerConfig::recall_by_generalizer,
+                    "Whether, at a change, a mode without a label at a surprise's state is scored by its generalizer "
+                    "(half a label's weight).")
       .def(py::pickle([](const StateLearnerConfig& c) {
                         return py::make_tuple(c.capacity, c.change_states, c.change_window, c.modes, c.recall_states,
                                               c.merge_states, std::string(distance_name(c.distance)), c.temperature, c.mirror,
-                                              std::string(generalizer_name(c.generalizer)), c.mapped_expert);
+                                              std::string(generalizer_name(c.generalizer)), c.mapped_expert,
+                                              c.recall_by_generalizer);
                       },
                       [](const py::tuple& t) {
-                        if (t.size() != 6 && t.size() != 9 && t.size() != 11)
-                          throw py::value_error("StateLearnerConfig pickle: 6, 9 or 11 fields expected");
+                        if (t.size() != 6 && t.size() != 9 && t.size() != 11 && t.size() != 12)
+                          throw py::value_error("StateLearnerConfig pickle: 6, 9, 11 or 12 fields expected");
                         StateLearnerConfig c{t[0].cast<int>(), t[1].cast<int>(), t[2].cast<int>(), t[3].cast<int>(),
                                              t[4].cast<int>(), t[5].cast<int>()};
                         if (t.size() >= 9) {
@@ -515,10 +521,11 @@ void bind_state_learner(py::module_& m) {
                           c.temperature = t[7].cast<double>();
                           c.mirror = t[8].cast<std::vector<int>>();
                         }
-                        if (t.size() == 11) {
+                        if (t.size() >= 11) {
                           c.generalizer = generalizer_from_name(t[9].cast<std::string>());
                           c.mapped_expert = t[10].cast<bool>();
                         }
+                        if (t.size() == 12) c.recall_by_generalizer = t[11].cast<bool>();
                         c.validate();
                         return c;
                       }))
@@ -528,7 +535,8 @@ void bind_state_learner(py::module_& m) {
                ", recall_states=" + std::to_string(c.recall_states) + ", merge_states=" + std::to_string(c.merge_states) +
                ", distance='" + distance_name(c.distance) + "', temperature=" + py::repr(py::float_(c.temperature)).cast<std::string>() +
                ", mirror=" + py::repr(py::cast(c.mirror)).cast<std::string>() + ", generalizer='" + generalizer_name(c.generalizer) +
-               "', mapped_expert=" + (c.mapped_expert ? "True" : "False") + ")";
+               "', mapped_expert=" + (c.mapped_expert ? "True" : "False") +
+               ", recall_by_generalizer=" + (c.recall_by_generalizer ? "True" : "False") + ")";
       });
 
   auto states_of = [](const StateLearner& l, const py::handle& states) {

@@ -4,7 +4,9 @@ reported ones (design.md §4.11, "Choosing the generalizer").
 The policy scenarios' generalizer (the classification tree with the left-right mirror, no mapped
 expert) was chosen on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt reproduce
 policy-dynamic`). This script reruns both: for every variant, the figures of issue 12 over the
-seeds, median [min, max]. A run is a few seconds; both seed sets, eleven variants, about 80 s on
+seeds, median [min, max]. Every variant keeps the rest of the scenario's learner, its change
+detection included (since session 6 that scores old modes by their generalizer at a change,
+`recall_by_generalizer`), so the variants differ in the generalizer alone. A run is a few seconds; both seed sets, eleven variants, about 80 s on
 an idle two-core machine.
 
     python docs/generalizer_sweep.py                        # prints both tables
@@ -100,9 +102,10 @@ HEADER = """# The state learner's generalizer: the choice and its check
 
 Written by `python docs/generalizer_sweep.py --write docs/generalizer-sweep.md`; do not edit. Every
 row is `policy_dynamic` with the state learner, the thesis' θ = 1e-6 and u = 0.5 and the scenario's
-other settings; only the generalizer's options change (design.md §4.11). `levels (round 2)` is
-the learner before them (on seeds 1–5, the figures round 2 reported); `vdm + mirror (session 4)`
-is the one the scenarios used before the tree.
+other settings, its change detection included (since session 6 that scores old modes by their
+generalizer at a change, `recall_by_generalizer`); only the generalizer's options change
+(design.md §4.11). `levels (round 2)` is round 2's generalizer and `vdm + mirror (session 4)` the
+one the scenarios used before the tree, each with today's change detection.
 """
 
 

@@ -264,10 +264,13 @@ class StateLearnerConfig:
     mirrored). generalizer 'tree' puts a classification tree over the splits s_i <= v in place of the
     nearest states (CART, Gini, grown to pure leaves; the labelled states of the query's leaf vote), with
     distance 'levels' and temperature 0. mapped_expert: the second expert (the previous mode's label
-    through the map of labels between the modes) competes with the first; False: the first always answers."""
+    through the map of labels between the modes) competes with the first; False: the first always answers.
+    recall_by_generalizer: at a change, a mode with no label at a surprise's state is scored there by its
+    generalizer's answer, at half a label's weight."""
     def __init__(self, capacity: int = 1024, change_states: int = 2, change_window: int = 200, modes: int = 4,
                  recall_states: int = 2, merge_states: int = 8, distance: str = "levels", temperature: float = 0.0,
-                 mirror: Sequence[int] = (), generalizer: str = "nearest", mapped_expert: bool = True) -> None: ...
+                 mirror: Sequence[int] = (), generalizer: str = "nearest", mapped_expert: bool = True,
+                 recall_by_generalizer: bool = False) -> None: ...
     @property
     def capacity(self) -> int:
         """States held at most."""
@@ -297,10 +300,16 @@ class StateLearnerConfig:
         """Behavior b in a left-right mirror is mirror[b]; empty: no mirror."""
     @property
     def generalizer(self) -> str:
-        """The generalizer's first expert: 'nearest' (the nearest labelled states) or 'tree' (a classification tree)."""
+        """The generalizer's first expert: 'nearest' (the nearest labelled states) or 'tree' (a classification
+        tree)."""
     @property
     def mapped_expert(self) -> bool:
-        """Whether the mapped expert (the previous mode's label through the label map) competes with the first."""
+        """Whether the mapped expert (the previous mode's label through the label map) competes with the
+        first."""
+    @property
+    def recall_by_generalizer(self) -> bool:
+        """Whether, at a change, a mode without a label at a surprise's state is scored by its generalizer
+        (half a label's weight)."""
 
 class StateLearner(Learner):
     """The state-keyed policy learner (design.md §4.11): per visited discretized state one evidence store per

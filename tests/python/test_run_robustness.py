@@ -92,7 +92,8 @@ def test_a_format_1_checkpoint_resumes_exactly(run_exe, tmp_path, fixture, scena
     assert "format" not in open_checkpoint(DATA / fixture)[1]
     spec = load_spec(scenario)
     if spec["learner"]["kind"] == "state":  # format 1 predates the generalizer's options: the defaults then
-        spec["learner"].update(distance="levels", mirror=[], temperature=0.0, generalizer="nearest", mapped_expert=True)
+        spec["learner"].update(distance="levels", mirror=[], temperature=0.0, generalizer="nearest", mapped_expert=True,
+                               recall_by_generalizer=False)
     (tmp_path / "scenario.json").write_text(json.dumps(spec))
     scenario_file = tmp_path / "scenario.json"
     straight = run(run_exe, scenario_file, "--duration", duration, "--json", "--checkpoint", tmp_path / "straight.ckpt")

@@ -257,10 +257,10 @@ def test_tree_generalizer_does_what_it_says(tmp_path):
     assert l.mode == 1 and l.previous_mode == 0
     assert all(l.source(st) in (0, 1) and l.experts(st)[1] == -1 for st, _ in taught)
     # Config, pickle, repr, checkpoint.
-    c = cfg(generalizer="tree", mirror=[0, 2, 1], mapped_expert=False)
+    c = cfg(generalizer="tree", mirror=[0, 2, 1], mapped_expert=False, recall_by_generalizer=True)
     back = pickle.loads(pickle.dumps(c))
-    assert (back.generalizer, back.mirror, back.mapped_expert) == ("tree", [0, 2, 1], False)
-    assert "generalizer='tree'" in repr(c) and "mapped_expert=False" in repr(c)
+    assert (back.generalizer, back.mirror, back.mapped_expert, back.recall_by_generalizer) == ("tree", [0, 2, 1], False, True)
+    assert "generalizer='tree'" in repr(c) and "mapped_expert=False" in repr(c) and "recall_by_generalizer=True" in repr(c)
     for bad, match in ((dict(generalizer="forest"), "'nearest', 'tree'"), (dict(generalizer="tree", distance="vdm"), "no distance"),
                        (dict(generalizer="tree", temperature=1.0), "no distance or temperature")):
         with pytest.raises(ValueError, match=match):
@@ -276,6 +276,35 @@ def test_tree_generalizer_does_what_it_says(tmp_path):
     assert (again.config.generalizer, again.config.mapped_expert) == ("tree", False)
     probes = rng.integers(0, 3, (200, 8))
     assert np.array_equal(again.posterior_batch(probes), l.posterior_batch(probes))
+
+
+def test_recall_by_generalizer_recalls_an_old_policy_in_states_it_never_labelled():
+    """The user returns to an old policy P in states P's mode was never taught there: scored by the
+    old mode's tree, P is recalled (its earlier labels answer again); without the option the
+    learner starts a new mode that knows only the newest data."""
+    import itertools
+    states = [tuple(s) for s in itertools.product(range(3), repeat=3)]
+    p = lambda s: 1 if s[0] == 0 else 0  # noqa: E731  the old policy, a rule on sensor 0
+    q = lambda s: 2 if s[0] == 0 else 0  # noqa: E731  the policy in between: differs where s0 = 0
+    first = [s for s in states if s[1] == 0]  # P taught here only
+    back = [s for s in states if s[0] == 0 and s[1] != 0]  # P again, in states P never labelled
+    outcome = {}
+    for option in (False, True):
+        l = ra.StateLearner(3, [3, 3, 3], ra.SignificanceConfig(),
+                            ra.StateLearnerConfig(generalizer="tree", recall_by_generalizer=option))
+        assert l.config.recall_by_generalizer is option
+        for _ in range(3):
+            for s in first:
+                l.observe(s, p(s))
+        for _ in range(3):
+            for s in states:
+                l.observe(s, q(s))
+        assert l.mode == 1 and l.change_count == 1  # Q is a new policy either way
+        for s in back[:2]:
+            l.observe(s, p(s))
+        outcome[option] = (l.mode, l.recall_count, l.act((0, 0, 1)))
+    assert outcome[True] == (0, 1, 1)   # P's mode is back, and with it P where only it was taught
+    assert outcome[False][:2] == (2, 0)  # a new mode
 
 
 def test_checkpoint_round_trip(tmp_path):

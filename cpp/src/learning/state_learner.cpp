@@ -443,7 +443,13 @@ void StateLearner::declare_change(int hinted) {
       // evidence against it.
       if (s < 0 || labels_[at(s, current_)] == surprise_behaviors_[a]) continue;
       const int l = labels_[at(s, q)];
-      if (l >= 0) score += l == surprise_behaviors_[a] ? 1.0 : -1.0;
+      if (l >= 0) {
+        score += l == surprise_behaviors_[a] ? 1.0 : -1.0;
+      } else if (config_.recall_by_generalizer) {
+        // Scratch set 1 (the previous mode's): refitted for q if needed, exact either way.
+        expert_votes(&slot_states_[static_cast<std::size_t>(s) * sensor_states_.size()], q, 1, votes_prev_);
+        if (votes_prev_.sum() > 0.0) score += argmax(votes_prev_.data(), behaviors()) == surprise_behaviors_[a] ? 0.5 : -0.5;
+      }
     }
     if (score <= 0.0 || (hinted >= 0 && score < config_.recall_states)) continue;
     if (score > best || (score == best && mode_active_[q] > mode_active_[target])) target = q, best = score;
@@ -895,6 +901,7 @@ std::string StateLearner::checkpoint_payload() const {
                         {"mirror", config_.mirror},
                         {"generalizer", generalizer_name(config_.generalizer)},
                         {"mapped_expert", config_.mapped_expert},
+                        {"recall_by_generalizer", config_.recall_by_generalizer},
                         {"prior_store", store_to_json(prior_store_)},
                         {"tick", tick_},
                         {"current", current_},
@@ -915,7 +922,7 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   using nlohmann::json;
   const json j = json::parse(payload);
   check_keys(j, {"behaviors", "sensor_states", "rule", "capacity", "change_states", "change_window", "modes", "recall_states",
-                 "merge_states", "distance", "temperature", "mirror", "generalizer", "mapped_expert", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
+                 "merge_states", "distance", "temperature", "mirror", "generalizer", "mapped_expert", "recall_by_generalizer", "prior_store", "tick", "current", "previous", "mode_state", "changes", "change_modes", "change_count",
                  "recall_count", "ring", "surprises", "hints", "slots"},
              "StateLearner checkpoint");
   const auto bad = [](const std::string& what) { return std::invalid_argument("StateLearner checkpoint: " + what); };
@@ -932,6 +939,8 @@ StateLearner StateLearner::from_checkpoint_payload(const std::string& payload) {
   if (j.contains("mirror")) config.mirror = strict_vector<int>(j.at("mirror"), "mirror");
   if (j.contains("generalizer")) config.generalizer = generalizer_from_name(strict_value<std::string>(j.at("generalizer"), "generalizer"));
   if (j.contains("mapped_expert")) config.mapped_expert = strict_value<bool>(j.at("mapped_expert"), "mapped_expert");
+  if (j.contains("recall_by_generalizer"))
+    config.recall_by_generalizer = strict_value<bool>(j.at("recall_by_generalizer"), "recall_by_generalizer");
   StateLearner l(strict_value<int>(j.at("behaviors"), "behaviors"), strict_vector<int>(j.at("sensor_states"), "sensor_states"), rule_from_json(j.at("rule")), config);
   restore_store(l.prior_store_, j.at("prior_store"));
   estimate_distribution(l.prior_store_.counts(), estimator_of(l.rule()), l.prior_);

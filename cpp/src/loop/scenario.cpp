@@ -46,14 +46,14 @@ const std::map<std::string, const char*>& builtin_texts() {
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"]], "duty": [180, 120]},
           "learner": {"kind": "state", "change_states": 1, "generalizer": "tree", "mirror": [0, 2, 1],
-                      "mapped_expert": false}})"},
+                      "mapped_expert": false, "recall_by_generalizer": true}})"},
       {"policy_dynamic", R"({"name": "policy_dynamic", "arena": "dynamic_obstacles", "duration_s": 240,
           "robot": {"speed": 0.3, "turn_rate_deg": 45, "turn_speed": 0.15}, "sensors": {"thresholds": [1.0, 2.5]},
           "start": "random", "start_clearance": 1.0,
           "teacher": {"kind": "policy", "policies": "levels", "schedule": [[0, "avoid"], [1200, "approach"], [2400, "avoid"]],
                       "duty": [240, 180]},
           "learner": {"kind": "state", "change_states": 1, "generalizer": "tree", "mirror": [0, 2, 1],
-                      "mapped_expert": false}})"},
+                      "mapped_expert": false, "recall_by_generalizer": true}})"},
       {"preference_tjunction", R"({"name": "preference_tjunction", "arena": "t_junction", "duration_s": 300,
           "robot": {"speed": 0.3, "turn_rate_deg": 45},
           "teacher": {"kind": "preference", "schedule": [[0, "right"], [150, "left"]], "teaches": "junctions"},
@@ -222,7 +222,7 @@ ScenarioSpec parse_spec(const json& j) {
   if (j.contains("learner")) {
     const json& l = j.at("learner");
     check_keys(l, {"kind", "behaviors", "rule", "capacity", "change_states", "change_window", "modes", "recall_states", "merge_states",
-                   "distance", "temperature", "mirror", "generalizer", "mapped_expert"}, "learner");
+                   "distance", "temperature", "mirror", "generalizer", "mapped_expert", "recall_by_generalizer"}, "learner");
     s.learner = strict_field(l, "kind", s.learner, "learner");
     if (s.learner != "policy" && s.learner != "state" && s.learner != "preference") {
       throw std::invalid_argument("learner kind '" + s.learner + "' is unknown: allowed are 'policy', 'state', 'preference'");
@@ -230,7 +230,7 @@ ScenarioSpec parse_spec(const json& j) {
     s.behaviors = strict_field(l, "behaviors", s.behaviors, "learner");
     if (l.contains("rule")) s.rule = rule_from_json(l.at("rule"));
     for (const char* key : {"capacity", "change_states", "change_window", "modes", "recall_states", "merge_states", "distance", "temperature",
-                            "mirror", "generalizer", "mapped_expert"}) {
+                            "mirror", "generalizer", "mapped_expert", "recall_by_generalizer"}) {
       if (l.contains(key) && s.learner != "state") {
         throw std::invalid_argument(std::string("learner.") + key + " applies to the 'state' learner only");
       }
@@ -246,6 +246,7 @@ ScenarioSpec parse_spec(const json& j) {
     if (l.contains("mirror")) s.state.mirror = strict_vector<int>(l.at("mirror"), "learner.mirror");
     if (l.contains("generalizer")) s.state.generalizer = generalizer_from_name(strict_field(l, "generalizer", std::string(), "learner"));
     s.state.mapped_expert = strict_field(l, "mapped_expert", s.state.mapped_expert, "learner");
+    s.state.recall_by_generalizer = strict_field(l, "recall_by_generalizer", s.state.recall_by_generalizer, "learner");
     s.state.validate();
   }
   s.start = strict_field(j, "start", s.start, "");
@@ -305,6 +306,7 @@ std::string ScenarioSpec::to_json() const {
     j["learner"]["mirror"] = state.mirror;
     j["learner"]["generalizer"] = generalizer_name(state.generalizer);
     j["learner"]["mapped_expert"] = state.mapped_expert;
+    j["learner"]["recall_by_generalizer"] = state.recall_by_generalizer;
   }
   if (start != "arena") {
     j["start"] = start;

@@ -245,11 +245,12 @@ TEST_CASE("the generalizer's distance, temperature and mirror survive a checkpoi
   CHECK_THROWS_WITH_AS(StateLearner::from_checkpoint_payload(old.dump()), doctest::Contains("'levels', 'vdm'"), std::invalid_argument);
 }
 
-TEST_CASE("the tree generalizer and the mapped expert switch survive a checkpoint; a tree answers like its reload") {
+TEST_CASE("the tree generalizer and the mapped expert and recall switches survive a checkpoint; a tree answers like its reload") {
   StateLearnerConfig config;
   config.generalizer = StateGeneralizer::tree;
   config.mirror = {0, 2, 1};
   config.mapped_expert = false;
+  config.recall_by_generalizer = true;
   StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, config);
   const auto states = all_states();
   for (int r = 0; r < 3; ++r)
@@ -258,6 +259,7 @@ TEST_CASE("the tree generalizer and the mapped expert switch survive a checkpoin
   auto& r = dynamic_cast<StateLearner&>(*back);
   CHECK(r.config().generalizer == StateGeneralizer::tree);
   CHECK_FALSE(r.config().mapped_expert);
+  CHECK(r.config().recall_by_generalizer);
   double a[3], b[3];
   int generalized = 0;
   for (const State& s : states) {
@@ -271,9 +273,11 @@ TEST_CASE("the tree generalizer and the mapped expert switch survive a checkpoin
   nlohmann::json old = nlohmann::json::parse(l.checkpoint_payload());
   old.erase("generalizer");
   old.erase("mapped_expert");
+  old.erase("recall_by_generalizer");
   const StateLearner o = StateLearner::from_checkpoint_payload(old.dump());
   CHECK(o.config().generalizer == StateGeneralizer::nearest);
   CHECK(o.config().mapped_expert);
+  CHECK_FALSE(o.config().recall_by_generalizer);
   old["generalizer"] = "forest";
   CHECK_THROWS_WITH_AS(StateLearner::from_checkpoint_payload(old.dump()), doctest::Contains("'nearest', 'tree'"), std::invalid_argument);
   StateLearnerConfig bad = config;

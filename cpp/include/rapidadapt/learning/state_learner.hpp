@@ -28,7 +28,8 @@
 //     while m and the current mode are the same policy (below), a change to m is proposed (4).
 //  4. Change: every other mode in use is scored on the surprises in the ring that the current mode
 //     still does not explain (+1 where its label at the surprise's state is the demonstrated
-//     behavior, -1 where it is another). A proposed m is taken if it is the same policy as the
+//     behavior, -1 where it is another; with config.recall_by_generalizer, where it holds no
+//     label there, its generalizer's answer counts +-1/2). A proposed m is taken if it is the same policy as the
 //     current mode, or else if it scores best with at least `recall_states`; a contradiction takes
 //     the best mode scoring above 0 (ties: the more recently active). Taking a mode in use is a
 //     recall. If the mode left is the same policy as the recalled one (it was made too early),
@@ -129,6 +130,10 @@ struct StateLearnerConfig {
   // The mapped expert (previous mode's label through the label map) competes with the first one;
   // false: the first expert always answers.
   bool mapped_expert = true;
+  // At a change, a mode that holds no label at a surprise's state is scored there by its
+  // generalizer's answer, at half the weight of a label (labels decide where they disagree), so
+  // that an old policy is recalled when the user returns to it in states it never labelled.
+  bool recall_by_generalizer = false;
   void validate() const;     // throws std::invalid_argument naming the field
 };
 
