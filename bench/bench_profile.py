@@ -38,10 +38,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from protocol import median, parse_args, row, write_rows  # noqa: E402
 
-FULL = dict(tick_seconds=3000.0, tick_blocks=3, conf_rows=4000, conf_reps=5, conf_blocks=7,
+FULL = dict(tick_seconds=3000.0, tick_blocks=3, conf_rows=4000, conf_callgrind_reps=5, conf_blocks=7, conf_repeats=200,
             poly_n=10_000, poly_rows=400, poly_repeats=5, poly_blocks=5, agrum_rows=400,
             grow_sizes=(250, 16_000), grow_variables=4_000_000, perf_hz=10_000, tick_hz=5000, poly_perf_loops=200)
-QUICK = dict(tick_seconds=300.0, tick_blocks=1, conf_rows=200, conf_reps=1, conf_blocks=2,
+QUICK = dict(tick_seconds=300.0, tick_blocks=1, conf_rows=200, conf_callgrind_reps=1, conf_blocks=2, conf_repeats=5,
              poly_n=300, poly_rows=10, poly_repeats=1, poly_blocks=1, agrum_rows=10,
              grow_sizes=(250, 1000), grow_variables=4000, perf_hz=2000, tick_hz=1000, poly_perf_loops=5)
 U = 0.5
@@ -220,9 +220,9 @@ def confidence_rows(cfg) -> list[dict]:
         print("bench_profile: valgrind not found (Debian: valgrind); the confidence rows are left out", file=sys.stderr)
         return []
     n = cfg["conf_rows"]
-    per_eval = callgrind_instructions(n, cfg["conf_reps"])
+    per_eval = callgrind_instructions(n, cfg["conf_callgrind_reps"])
     alpha, j = conf_inputs(n)
-    ns = [_bench.time_confidence_change_ns(alpha, j, U, 200 if cfg is FULL else 5, "automatic")
+    ns = [_bench.time_confidence_change_ns(alpha, j, U, cfg["conf_repeats"], "automatic")
           for _ in range(cfg["conf_blocks"])]
     rate = per_eval / median(ns)
     budget = CONF_TARGET_NS * rate

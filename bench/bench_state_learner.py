@@ -43,9 +43,10 @@ VARIANT_OPTIONS = {SCENARIO: {}, VDM: {"generalizer": "nearest", "distance": "vd
 
 
 def state_config(options: dict) -> ra.StateLearnerConfig:
-    own = {**load_spec("policy_dynamic")["learner"], **options}
-    return ra.StateLearnerConfig(change_states=own["change_states"], distance=own["distance"], mirror=own["mirror"],
-                                 generalizer=own["generalizer"], mapped_expert=own["mapped_expert"])
+    """The scenario's own state learner config (every option it sets), with `options` over it."""
+    spec = load_spec("policy_dynamic")
+    spec["learner"].update(options)
+    return ra.Scenario.from_json(json.dumps(spec)).learner.config
 
 
 def learners():

@@ -6,8 +6,8 @@ expert) was chosen on seeds 6-15 and is reported on seeds 1-5 (`rapidadapt repro
 policy-dynamic`). This script reruns both: for every variant, the figures of issue 12 over the
 seeds, median [min, max]. Every variant keeps the rest of the scenario's learner, its change
 detection included (since session 6 that scores old modes by their generalizer at a change,
-`recall_by_generalizer`), so the variants differ in the generalizer alone. A run is a few seconds; both seed sets, eleven variants, about 80 s on
-an idle two-core machine.
+`recall_by_generalizer`), so the variants differ in the generalizer alone. A run is a few
+seconds; both seed sets, eleven variants, about 50 s on an idle two-core machine.
 
     python docs/generalizer_sweep.py                        # prints both tables
     python docs/generalizer_sweep.py --write docs/generalizer-sweep.md

@@ -71,7 +71,6 @@ int BeliefNetwork::add_variable(const std::string& name, int card) {
   nodes_.push_back(std::move(n));
   kind_.push_back(kNone);
   state_.push_back(-1);
-  card_.push_back(card);
   soft_at_.push_back(static_cast<Eigen::Index>(soft_values_.size()));
   soft_values_.insert(soft_values_.end(), static_cast<std::size_t>(card), 1.0);
   uf_parent_.push_back(size() - 1);
@@ -388,10 +387,9 @@ void BeliefNetwork::set_fast_path(bool on) {
 // --- evidence ----------------------------------------------------------------------------------
 
 void BeliefNetwork::set_likelihood(int var, const Eigen::Ref<const Eigen::VectorXd>& likelihood) {
-  if (static_cast<size_t>(var) >= nodes_.size()) bad_index(var);
-  // card_ rather than nodes_[var].card: on a large network the hot path reads flat arrays only.
-  const int card = card_[var];
-  auto fail_here = [&](const std::string& what) { fail("likelihood of '" + nodes_[var].name + "' " + what); };
+  const Node& n = node(var);
+  const int card = n.card;
+  auto fail_here = [&](const std::string& what) { fail("likelihood of '" + n.name + "' " + what); };
   if (likelihood.size() != card) {
     fail_here("has " + std::to_string(likelihood.size()) + " entries; expected " + std::to_string(card) + " (one per state)");
   }

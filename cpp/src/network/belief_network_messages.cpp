@@ -229,6 +229,7 @@ void BeliefNetwork::compute_pi(int x) {
   });
 }
 
+// w_r = sum_x P(x | u_r) lambda(x): what x's side says about parent configuration r.
 void BeliefNetwork::compute_row_weights(int x) {
   const Slot& s = slots_[x];
   const double* lam = buf_.data() + s.lambda;

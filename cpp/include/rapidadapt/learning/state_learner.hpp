@@ -75,8 +75,9 @@
 // With modes = 1 a declared change clears the one mode (a new policy every time).
 //
 // Cost: observe is one table probe, one store offer and one posterior (O(1) where the current mode
-// knows s, O(capacity * n) elsewhere; the tree: O(depth) per query, O(L * n * depth) per refit
-// for L labelled states, depth <= sum_i (sensor_states[i] - 1)), plus O(change_window) probes when a change is declared and
+// knows s, O(capacity * n) elsewhere; the tree: O(depth) per query once grown, a refit O(L) for L
+// labelled states, and each node split when a query first reaches it O(n) per sample of the node,
+// depth <= sum_i (sensor_states[i] - 1)), plus O(change_window) probes when a change is declared and
 // O(capacity) when a mode is recycled; posterior is O(1) or O(capacity * n). Memory: capacity *
 // modes stores, two rings of change_window entries. Nothing is allocated after construction.
 #include <cstdint>

@@ -83,7 +83,7 @@ class BeliefNetwork {
   // Inline: the hot part of a query loop; anything out of range goes to the checked path.
   void set_evidence(int var, int state) {
     if (static_cast<size_t>(var) >= nodes_.size() ||
-        static_cast<unsigned>(state) >= static_cast<unsigned>(card_[var])) {
+        static_cast<unsigned>(state) >= static_cast<unsigned>(nodes_[var].card)) {
       bad_evidence(var, state);
     }
     if (kind_[var] == kHard && state_[var] == state) return;  // unchanged: nothing to recompute
@@ -249,7 +249,6 @@ class BeliefNetwork {
   // Evidence, kept across recompiles: kind, hard state, soft vector (sized at add_variable).
   std::vector<EvidenceKind> kind_;
   std::vector<int> state_;
-  std::vector<int> card_;              // var -> its cardinality (as nodes_[var].card, flat)
   std::vector<double> soft_values_;    // every variable's soft vector, one after the other
   std::vector<Eigen::Index> soft_at_;  // var -> where its card entries start in soft_values_
   std::vector<double> scratch_;  // batch: the base product of the fast path
