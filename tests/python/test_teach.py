@@ -357,3 +357,125 @@ def test_the_default_learner_keeps_what_a_person_taught(policy):
         action = np.array([int(r["action"][0]) for r in s.rows])
         assert s.learner.kind == "state"
         assert np.mean(action[1200:] == np.array(wanted[1200:])) >= 0.95
+
+
+# --- the robot that asks (--ask, design.md §4.12) ----------------------------------------------
+
+def _answers_when_asked(spec, policy="avoid"):
+    """A session whose scripted person answers only when the robot asks: on the tick after a
+    request (the request is on screen from then), and as long as it keeps asking, they hold what
+    the levels `policy` does in the state sensed last; otherwise nothing."""
+    s = Session(spec)
+    asked_last = False
+    while not s.done:
+        b = ra.PolicyTeacher.act_levels(policy, s.world.states()) if asked_last else None
+        asked_last = bool(s.tick(b)["asked"][0])
+    return s
+
+
+def test_a_person_who_answers_only_when_asked_teaches_avoid(tmp_path):
+    spec = {**_spec(duration_s=120), "ask": {"gate": "thesis"}}
+    s = _answers_when_asked(spec)
+    log = s.log()
+    held = np.asarray([r.behavior for r in s.inputs]) >= 0
+    asked = np.asarray(log["asked"], dtype=bool)
+    reason = np.asarray(log["ask_reason"])
+    assert asked.any() and set(np.unique(reason[asked])) <= {1, 2, 3} and (reason[~asked] == 0).all()
+    # every answer followed a request: the person held a key only on the tick after an asking tick
+    assert (held[1:] <= asked[:-1]).all() and not held[0]
+    want = np.asarray([ra.PolicyTeacher.act_levels("avoid", row) for row in log["states"]])
+    own = ~held
+    second = np.arange(len(held)) >= len(held) // 2
+    assert held.mean() < 0.25  # a quarter of the ticks or fewer were taught
+    assert (np.asarray(log["action"])[own & second] == want[own & second]).mean() >= 0.95
+    assert asked[second].mean() < asked[~second].mean()  # it asks less once it knows
+    t = ts_summary(s)["teach"]["asking"]
+    spans = np.flatnonzero(np.diff(np.concatenate([[0], asked.astype(int)])) == 1)
+    assert t["requests"] == len(spans) and t["answered"] == t["requests"]  # this person answers every one
+    assert t["asking_ticks"] == int(asked.sum()) and sum(t["asking_ticks_by_reason"].values()) == t["asking_ticks"]
+    # the recorded session replays with the robot asking exactly as before
+    rec, out = _replay(tmp_path, s, ["policy_static", "--duration", "120", "--ask"])
+    assert (out / "log.csv").read_bytes() == (rec / "log.csv").read_bytes()
+    assert {"asked", "ask_reason"} <= set(runs.read_log_csv(out / "log.csv"))
+    assert (out / "learner.ask.json").read_text() == (rec / "learner.ask.json").read_text()
+
+
+def ts_summary(session):
+    from rapidadapt.teach import session as ts
+
+    return ts.summary(session, "test")
+
+
+def test_a_resumed_session_asks_as_the_saved_rule_would(tmp_path, capsys):
+    spec = {**_spec(duration_s=10), "ask": {"gate": "thesis"}}
+    first = _answers_when_asked(spec)
+    day1 = tmp_path / "day1"
+    day1.mkdir()
+    write_files(first, day1, "policy_static", plots=False)
+    state = json.loads((day1 / "learner.ask.json").read_text())
+    assert state["tick"] == first.ticks == 200
+    # day 2 resumes the learner and the rule: the rule's tick count goes on from 200
+    out = tmp_path / "day2"
+    write_inputs([InputRow(k * 0.05, -1, False) for k in range(20)], tmp_path / "none.csv")
+    assert main(["teach", "policy_static", "--duration", "1", "--ask", "--resume", str(day1 / "learner.ckpt"),
+                 "--replay", str(tmp_path / "none.csv"), "--headless", "--out", str(out), "--no-plots"]) == 0
+    assert json.loads((out / "learner.ask.json").read_text())["tick"] == 220
+    assert (out / "resumed_from.ask.json").read_text() == (day1 / "learner.ask.json").read_text()
+    # a damaged rule state is a one-line error and nothing is written over
+    (day1 / "learner.ask.json").write_text('{"tick": "many"}')
+    again = tmp_path / "again"
+    err = _error(capsys, ["teach", "policy_static", "--duration", "1", "--ask", "--resume", str(day1 / "learner.ckpt"),
+                          "--replay", str(tmp_path / "none.csv"), "--headless", "--out", str(again), "--no-plots"])
+    assert "ask rule state" in err
+    assert not (again / "log.csv").exists()
+    with pytest.raises(ValueError, match="ask state"):
+        first.ask_rule.restore_state("not json")
+    assert first.ask_rule.ticks == 200  # a failed restore leaves the rule as it was
+    with pytest.raises(SystemExit) as e:
+        main(["teach", "policy_static", "--ask", "sometimes"])
+    assert e.value.code == 2
+
+
+class _CountingChime:
+    how = "counted"
+
+    def __init__(self):
+        self.rings = 0
+
+    def ring(self):
+        self.rings += 1
+
+
+def test_window_shows_each_request_and_chimes_once_per_request(tmp_path, pygame):
+    from rapidadapt.teach import window as tw
+
+    spec = {**_spec(duration_s=3, rate_hz=20), "ask": {"gate": "thesis"}}
+    session = Session(spec)
+    win = tw.Window(pygame, session, "test")
+    chime = _CountingChime()
+    frames = {}
+
+    key = lambda t, k: pygame.event.Event(t, key=k)  # noqa: E731
+    script = {3: key(pygame.KEYDOWN, pygame.K_UP), 30: key(pygame.KEYUP, pygame.K_UP)}  # answers the first request
+
+    def on_tick(k):  # the frame of the first tick that asks, and the same row not asking
+        if k in script:
+            pygame.event.post(script[k])
+        row = session.rows[-1]
+        if bool(row["asked"][0]) and not frames:
+            for asked in (True, False):
+                win.draw({**row, "asked": np.asarray([asked])}, tw.Status())
+                frames[asked] = pygame.surfarray.array3d(win.surface).copy()
+    try:
+        status, _ = tw.interactive(win, session, InputState(session.behaviors), on_tick=on_tick, chime=chime)
+    finally:
+        win.close()
+    asked = np.asarray(session.log()["asked"], dtype=bool)
+    requests = int(np.count_nonzero(np.diff(np.concatenate([[0], asked.astype(int)])) == 1))
+    assert requests >= 2 and status.requests == requests and chime.rings == requests
+    # the request's frame around the arena: the top-left corner pixel is the request colour only while asking
+    assert tuple(frames[True][1, 1]) == tw.REQUEST_COLOR and tuple(frames[False][1, 1]) != tw.REQUEST_COLOR
+    real = tw.Chime(pygame)  # SDL's dummy audio driver: a mixer exists, so it is a chime, and ringing is safe
+    assert real.how == "chime"
+    real.ring()
+    assert real.rings == 1

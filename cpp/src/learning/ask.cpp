@@ -199,32 +199,40 @@ std::string AskRule::state_json() const {
 void AskRule::restore_state(const std::string& text) {
   using nlohmann::json;
   if (const std::string deep = json_depth_problem(text); !deep.empty()) throw std::invalid_argument("ask state: " + deep);
-  const json j = json::parse(text);
   AskRule fresh = *this;
-  fresh.tick_ = strict_value<std::int64_t>(j.at("tick"), "tick");
-  std::fill(fresh.contradicted_at_.begin(), fresh.contradicted_at_.end(), -1);
-  for (const json& e : j.at("contradicted")) {
-    const auto k = strict_value<std::size_t>(e.at(0), "contradicted[] state");
-    if (k >= fresh.contradicted_at_.size()) throw std::invalid_argument("ask state: a state key is out of range");
-    fresh.contradicted_at_[k] = strict_value<std::int64_t>(e.at(1), "contradicted[] observation");
+  try {
+    const json j = json::parse(text);
+    fresh.tick_ = strict_value<std::int64_t>(j.at("tick"), "tick");
+    std::fill(fresh.contradicted_at_.begin(), fresh.contradicted_at_.end(), -1);
+    for (const json& e : j.at("contradicted")) {
+      const auto k = strict_value<std::size_t>(e.at(0), "contradicted[] state");
+      if (k >= fresh.contradicted_at_.size()) throw std::invalid_argument("ask state: a state key is out of range");
+      fresh.contradicted_at_[k] = strict_value<std::int64_t>(e.at(1), "contradicted[] observation");
+    }
+    std::fill(fresh.seen_key_.begin(), fresh.seen_key_.end(), 0);
+    fresh.seen_ = 0;
+    for (const json& s : j.at("seen")) {
+      const auto v = strict_vector<int>(s, "seen[]");
+      if (v.size() != cards_.size()) throw std::invalid_argument("ask state: a seen state has the wrong number of sensors");
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (v[i] < 0 || v[i] >= cards_[i]) throw std::invalid_argument("ask state: a seen state is out of range");
+      fresh.remember_state(v.data());
+    }
+    const auto window = strict_vector<double>(j.at("window"), "window");
+    if (window.size() > fresh.window_.size()) throw std::invalid_argument("ask state: the window is longer than budget_window");
+    std::copy(window.begin(), window.end(), fresh.window_.begin());
+    fresh.window_size_ = window.size();
+    fresh.window_next_ = window.size() % fresh.window_.size();
+    fresh.credit_ = strict_value<double>(j.at("credit"), "credit");
+    fresh.threshold_ =
+        j.at("threshold").is_null() ? std::numeric_limits<double>::quiet_NaN() : strict_value<double>(j.at("threshold"), "threshold");
+  } catch (const json::exception& e) {  // not JSON, a missing key or a value of the wrong type
+    throw std::invalid_argument(std::string("ask state: ") + e.what() +
+                                " (expected the object of AskRule::state_json: tick, contradicted, seen, window, credit, threshold)");
+  } catch (const std::invalid_argument& e) {  // a field of the wrong kind or out of range
+    const std::string what = e.what();
+    throw std::invalid_argument(what.rfind("ask state", 0) == 0 ? what : "ask state: " + what);
   }
-  std::fill(fresh.seen_key_.begin(), fresh.seen_key_.end(), 0);
-  fresh.seen_ = 0;
-  for (const json& s : j.at("seen")) {
-    const auto v = strict_vector<int>(s, "seen[]");
-    if (v.size() != cards_.size()) throw std::invalid_argument("ask state: a seen state has the wrong number of sensors");
-    for (std::size_t i = 0; i < v.size(); ++i)
-      if (v[i] < 0 || v[i] >= cards_[i]) throw std::invalid_argument("ask state: a seen state is out of range");
-    fresh.remember_state(v.data());
-  }
-  const auto window = strict_vector<double>(j.at("window"), "window");
-  if (window.size() > fresh.window_.size()) throw std::invalid_argument("ask state: the window is longer than budget_window");
-  std::copy(window.begin(), window.end(), fresh.window_.begin());
-  fresh.window_size_ = window.size();
-  fresh.window_next_ = window.size() % fresh.window_.size();
-  fresh.credit_ = strict_value<double>(j.at("credit"), "credit");
-  fresh.threshold_ =
-      j.at("threshold").is_null() ? std::numeric_limits<double>::quiet_NaN() : strict_value<double>(j.at("threshold"), "threshold");
   *this = std::move(fresh);
 }
 

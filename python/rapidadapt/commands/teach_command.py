@@ -6,7 +6,11 @@ scenario's rate. A session writes what `run` writes (log.csv, summary.json, scen
 the learner's checkpoint learner.ckpt, and inputs.csv (one row per tick: time, behavior held or -1,
 restart). `--replay inputs.csv` runs the recorded session again (without a window with --headless
 or where there is no display), giving the same log.csv byte for byte; `--resume CHECKPOINT`
-continues a learner saved by an earlier session."""
+continues a learner saved by an earlier session.
+
+`--ask [GATE]` lets the robot ask for help (design.md §4.12): while it asks, the window shows the
+request and its reason, and a chime sounds at the start of each request (`--no-sound`: silent).
+The log gains `asked` and `ask_reason`, the summary how many requests were answered."""
 from __future__ import annotations
 
 import argparse
@@ -76,9 +80,13 @@ def _teach(args: argparse.Namespace) -> int:
 
     _check_options(args)
     spec = spec_from_args(args)
-    learner = None
+    if args.ask is not None:  # the robot asks; the person answers (or not) by holding a key
+        spec = {**spec, "ask": {**(spec.get("ask") or {}), "gate": args.ask}}
+    learner, ask_state = None, None
     if args.resume is not None:
         learner, spec = ts.load_resumed(args.resume, spec)
+        if spec.get("ask") is not None:
+            ask_state = ts.load_ask_state(args.resume)
     rows = None
     rate = float(spec["rate_hz"])
     max_ticks = None
@@ -92,11 +100,13 @@ def _teach(args: argparse.Namespace) -> int:
         if not tw.has_display():
             raise ValueError(tw.NO_DISPLAY)
     out = output_folder(args.out)
-    session = ts.Session(spec, learner, max_ticks)
+    session = ts.Session(spec, learner, max_ticks, ask_state)
     extra: dict[str, Any] = {"replay": str(args.replay) if rows is not None else None,
                              "resumed_from": str(args.resume) if args.resume is not None else None}
     if args.resume is not None:
         core.save_model(session.learner, str(out / "resumed_from.ckpt"))  # the starting learner, for replays
+        if ask_state is not None:
+            ts.ask_state_path(out / "resumed_from.ckpt").write_text(ask_state)
     start = time.perf_counter()
     ended = "duration"
     with _Stop() as stop:
@@ -106,8 +116,11 @@ def _teach(args: argparse.Namespace) -> int:
             title = f"rapidadapt teach {spec.get('name', args.scenario)}" + (" (replay)" if rows is not None else "")
             window = tw.Window(pygame, session, title)
             try:
+                chime = None if args.no_sound or session.ask_rule is None else tw.Chime(pygame)
                 status, meter = tw.interactive(window, session, InputState(session.behaviors, args.stick_threshold),
-                                               replay=rows, replay_source=str(args.replay), stop=stop)
+                                               replay=rows, replay_source=str(args.replay), stop=stop, chime=chime)
+                if chime is not None:
+                    extra["sound"] = chime.how
                 if args.screenshot is not None:
                     window.save(args.screenshot)
             finally:
@@ -130,6 +143,11 @@ def _teach(args: argparse.Namespace) -> int:
         print(f"taught ticks  {t['input_ticks']} ({', '.join(f'{k} {v}' for k, v in t['taught'].items())})")
         print(f"robot ticks   {t['robot_ticks']} ({', '.join(f'{k} {v}' for k, v in t['robot_actions'].items())})")
         print(f"kept data     {summary['kept']:g}")
+        if "asking" in t:
+            a = t["asking"]
+            reasons = ", ".join(f"{k} {v}" for k, v in a["asking_ticks_by_reason"].items())
+            print(f"robot asked   {a['requests']} requests ({a['asking_ticks']} ticks: {reasons}), "
+                  f"{a['answered']} answered")
         lat = t.get("latency") or {}
         if lat.get("events"):
             print(f"latency       input->tick p50 {lat['p50_ms']:.1f} ms, p99 {lat['p99_ms']:.1f} ms "
@@ -159,6 +177,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--headless", action="store_true", help="with --replay: no window, as fast as possible")
     p.add_argument("--resume", type=Path, default=None, metavar="CHECKPOINT",
                    help="continue teaching a learner saved earlier (a session's learner.ckpt or ra.save_model)")
+    p.add_argument("--ask", nargs="?", const="thesis", default=None, choices=("thesis", "cba", "thrifty", "never"),
+                   metavar="GATE", help="the robot asks for help, shown in the window with a chime; GATE decides when: "
+                                        "thesis (default: unfamiliar, ambiguous, contradicted), cba, thrifty, never "
+                                        "(design.md §4.12)")
+    p.add_argument("--no-sound", action="store_true", help="with --ask: no chime, only the request on screen")
     p.add_argument("--stick-threshold", type=_threshold, default=0.5, metavar="X",
                    help="joystick deflection that counts as input, 0 < X < 1 (default 0.5)")
     p.add_argument("--screenshot", type=Path, default=None, metavar="PNG", help="save the window's last frame")

@@ -5,7 +5,13 @@ The person is a Teacher subclass (HumanTeacher) whose decide() returns the behav
 None when nothing is held: no input means no demonstration, and the loop acts on argmax Bel. Each
 tick is one ControlLoop.run_ticks(1), so a session is the same tick the embedded executable runs.
 What a session records per tick (inputs.csv) is all it needs to run again: the same scenario, the
-same starting learner and the same inputs give the same log, byte for byte."""
+same starting learner and the same inputs give the same log, byte for byte.
+
+With the scenario's `ask` field (`rapidadapt teach SCENARIO --ask [GATE]`) the robot asks for help
+(design.md §4.12): before each tick its AskRule decides whether it asks and why, and the log gains
+`asked` and `ask_reason`. The person answers by holding a key, or not; nothing is forced. The
+rule's state is saved beside the learner's checkpoint (`learner.ask.json`), so a resumed session
+asks as the saved one would have."""
 from __future__ import annotations
 
 import csv
@@ -22,6 +28,7 @@ from ..experiments import runs
 
 NO_INPUT = -1
 INPUTS_HEADER = ("time", "behavior", "restart")
+ASK_STATE_SUFFIX = ".ask.json"  # the ask rule's state, beside a checkpoint: learner.ckpt -> learner.ask.json
 
 
 class HumanTeacher(core.Teacher):
@@ -134,6 +141,24 @@ def load_resumed(path: Any, spec: Mapping[str, Any]) -> tuple[Any, dict[str, Any
     return learner, out
 
 
+def ask_state_path(checkpoint: Any) -> Path:
+    """Where the ask rule's state of a session saved as `checkpoint` is: learner.ckpt -> learner.ask.json."""
+    checkpoint = Path(checkpoint)
+    return checkpoint.with_name(checkpoint.stem + ASK_STATE_SUFFIX)
+
+
+def load_ask_state(checkpoint: Any) -> str | None:
+    """The ask rule state saved beside `checkpoint` (None: there is none, the rule starts afresh).
+    Checked when the rule restores it; an unreadable file is a ValueError naming it."""
+    path = ask_state_path(checkpoint)
+    if not path.exists():
+        return None
+    try:
+        return path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError(f"--resume {checkpoint}: cannot read the ask rule's state {path.name} ({e})") from None
+
+
 def stored_of(learner: Any) -> float:
     """Data kept by the learner's stores now."""
     return float(learner.stored)
@@ -146,10 +171,12 @@ class Session:
     spec: dict[str, Any]
     learner: Any = None
     max_ticks: int | None = None
+    ask_state: str | None = None  # an AskRule.state_json() to start from (a resumed session)
     scenario: Any = field(init=False)
     world: Any = field(init=False)
     teacher: HumanTeacher = field(init=False)
     loop: Any = field(init=False)
+    ask_rule: Any = field(init=False, default=None)
     rows: list = field(init=False, default_factory=list)
     inputs: list = field(init=False, default_factory=list)
     stored: list = field(init=False, default_factory=list)
@@ -164,6 +191,18 @@ class Session:
         self.world = self.scenario.world
         self.teacher = HumanTeacher()
         self.loop = core.ControlLoop(self.world, self.learner, self.teacher, rate_hz=float(self.spec["rate_hz"]))
+        if self.spec.get("ask") is None and self.spec.get("teacher", {}).get("answers") == "asked":
+            self.spec = {**self.spec, "ask": {}}  # a teacher who answers when asked implies a rule (defaults)
+        if self.spec.get("ask") is not None:
+            self.ask_rule = core.AskRule(core.AskConfig(**self.spec["ask"]), self.learner)
+            if self.ask_state is not None:
+                try:
+                    self.ask_rule.restore_state(self.ask_state)
+                except ValueError as e:
+                    raise ValueError(f"the saved ask rule state does not fit: {e}") from None
+            self.loop.set_ask_rule(self.ask_rule)
+        elif self.ask_state is not None:
+            raise ValueError("an ask rule state was given but the scenario does not ask: add --ask")
         if self.max_ticks is None:
             self.max_ticks = int(round(float(self.spec["duration_s"]) * float(self.spec["rate_hz"])))
 
@@ -250,9 +289,38 @@ def summary(session: Session, source: str, extra: Mapping[str, Any] | None = Non
         "robot_actions": {runs.behavior_name(b): int(np.count_nonzero((behaviors < 0) & (action == b)))
                           for b in range(session.behaviors)},
     }
+    if session.ask_rule is not None:
+        out["teach"]["asking"] = asking_summary(result.log, behaviors, session.period, session.spec["ask"])
     if extra:
         out["teach"].update(extra)
     return out
+
+
+ANSWER_WINDOW_S = 1.0  # a request counts as answered when a key is held during it or this long after
+
+
+def requests_of(asked: np.ndarray) -> list[tuple[int, int]]:
+    """The requests of an `asked` column: (first tick, last tick + 1) of each run of asking ticks."""
+    a = np.concatenate([[False], np.asarray(asked, dtype=bool), [False]])
+    edges = np.flatnonzero(a[1:] != a[:-1])
+    return list(zip(edges[0::2].tolist(), edges[1::2].tolist()))
+
+
+def asking_summary(log: Mapping[str, np.ndarray], behaviors: np.ndarray, period: float,
+                   ask: Mapping[str, Any]) -> dict[str, Any]:
+    """How often the robot asked and how often the person answered: requests (runs of asking
+    ticks), asking ticks by reason, and the requests answered (a key held during the request or
+    within ANSWER_WINDOW_S after its last tick)."""
+    asked = np.asarray(log["asked"], dtype=bool)
+    reason = np.asarray(log["ask_reason"], dtype=int)
+    held = np.asarray(behaviors) >= 0
+    after = int(round(ANSWER_WINDOW_S / period))
+    spans = requests_of(asked)
+    answered = sum(bool(held[b:min(len(held), e + after)].any()) for b, e in spans)
+    return {"gate": ask.get("gate", "thesis"), "requests": len(spans), "answered": answered,
+            "asking_ticks": int(asked.sum()),
+            "asking_ticks_by_reason": {name: int(np.count_nonzero(asked & (reason == k)))
+                                       for k, name in enumerate(core.ASK_REASONS) if k > 0}}
 
 
 def write_files(session: Session, out: Path, source: str, *, plots: bool = True,
@@ -273,6 +341,10 @@ def write_files(session: Session, out: Path, source: str, *, plots: bool = True,
     written.append(out / "inputs.csv")
     core.save_model(session.learner, str(out / "learner.ckpt"))
     written.append(out / "learner.ckpt")
+    if session.ask_rule is not None:
+        path = ask_state_path(out / "learner.ckpt")
+        path.write_text(session.ask_rule.state_json() + "\n")
+        written.append(path)
     if plots and session.ticks:
         written.append(plot_belief(result, out / "belief.png"))
         written.append(plot_trajectory(result, out / "trajectory.png"))

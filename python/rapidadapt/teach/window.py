@@ -1,6 +1,8 @@
 """The teaching window (pygame): the arena as World.render() draws it (walls, obstacles where they
 are now, the robot, its rays red near / green far, the trail) and a panel with Bel(B), the last
-datum kept or discarded, the store sizes, the mode, the time and the input-to-tick latency.
+datum kept or discarded, the store sizes, the mode, the time and the input-to-tick latency. When the
+session asks (`--ask`), a request shows as a banner with its reason and a frame around the arena,
+and a Chime sounds at the start of each request.
 
 interactive() is the realtime loop: it polls input about every millisecond while it waits for the
 next tick's deadline (start + k * period), runs the tick with what is held at that moment, and
@@ -65,6 +67,43 @@ def behavior_label(b: int) -> str:
     return runs.behavior_name(b)
 
 
+# What the robot says when it asks (design.md §4.12's reasons, as the log's ask_reason numbers them).
+REQUEST_TEXT = {1: "I was not taught this situation: show me", 2: "I am not sure what you want here: show me",
+                3: "you corrected me here just now: show me again"}
+REQUEST_COLOR = (255, 150, 40)
+
+
+class Chime:
+    """The sound of a request: a short rising two-tone chime through pygame.mixer, or the terminal
+    bell where there is no audio device. `how` says which (the session's summary records it)."""
+
+    def __init__(self, pygame: Any, seconds: float = 0.25) -> None:
+        self.sound = None
+        try:
+            pygame.mixer.init()
+            rate, size, channels = pygame.mixer.get_init()
+            n = int(rate * seconds)
+            t = np.arange(n) / rate
+            tone = np.where(t < seconds / 2, np.sin(2 * np.pi * 880 * t), np.sin(2 * np.pi * 1320 * t))
+            envelope = np.minimum(1.0, np.minimum(t, seconds - t) / 0.01)  # 10 ms ramps: no clicks
+            wave = (0.4 * 32767 * tone * envelope).astype(np.int16)
+            if size > 0:  # the mixer's format is unsigned: shift to the midpoint
+                wave = (wave.astype(np.int32) + 32768).astype(np.uint16)
+            self.sound = pygame.sndarray.make_sound(np.ascontiguousarray(np.repeat(wave[:, None], channels, axis=1)))
+            self.how = "chime"
+        except (pygame.error, ValueError, TypeError) as e:  # no audio device, or a mixer format numpy cannot fill
+            self.how = f"terminal bell (no audio: {e})"
+        self.rings = 0
+
+    def ring(self) -> None:
+        self.rings += 1
+        if self.sound is not None:
+            self.sound.play()
+        else:
+            sys.stderr.write("\a")
+            sys.stderr.flush()
+
+
 @dataclass
 class Status:
     """What the panel shows besides the learner: mode, pacing, latency."""
@@ -74,6 +113,7 @@ class Status:
     latency: dict = field(default_factory=dict)
     last_latency_ms: float | None = None
     message: str = ""
+    requests: int = 0  # requests so far (runs of ticks on which the robot asked)
 
 
 class Window:
@@ -166,6 +206,9 @@ class Window:
         self.surface.fill((28, 30, 36))
         self.surface.blit(pg.image.frombuffer(image.tobytes(), (w, h), "RGB"), (0, 0))
         self._draw_robot()
+        asking = row is not None and "asked" in row and bool(row["asked"][0])
+        if asking:
+            pg.draw.rect(self.surface, REQUEST_COLOR, (0, 0, w, h), 5)
         x, y = w + 14, 10
         name = s.spec.get("name", "")
         y = self._text(f"{name}: {runs.rule_label(s.spec['learner']['rule'])}", x, y, self.font, (180, 190, 210))
@@ -181,6 +224,11 @@ class Window:
         if status.replay:
             mode += "  (replay)"
         y = self._text(mode, x, y + 4, self.big, color)
+        if asking:
+            y = self._text("ROBOT ASKS FOR HELP", x, y + 2, self.big, REQUEST_COLOR)
+            y = self._text(REQUEST_TEXT.get(int(row["ask_reason"][0]), "show me"), x, y, self.font, REQUEST_COLOR)
+        if s.ask_rule is not None:
+            y = self._text(f"requests so far: {status.requests}", x, y, self.small, (200, 170, 120))
         t = float(row["time"][0]) + s.period if row is not None else 0.0
         y = self._text(f"time {t:7.2f} s   tick {s.ticks}   {1 / s.period:g} Hz", x, y)
         # Bel(B)
@@ -257,9 +305,10 @@ class Window:
 def interactive(window: Window, session: Session, inputs: InputState, *,
                 replay: Sequence[InputRow] | None = None, replay_source: str = "inputs.csv",
                 stop: Callable[[], bool] = lambda: False, on_tick: Callable[[int], None] | None = None,
-                clock: Callable[[], float] = time.perf_counter) -> tuple[Status, LatencyMeter]:
+                clock: Callable[[], float] = time.perf_counter, chime: Chime | None = None) -> tuple[Status, LatencyMeter]:
     """Runs the session in realtime until its duration, Q / Esc / the window closed, or stop().
-    With `replay`, the recorded inputs drive it (keys other than Space and Q are ignored).
+    With `replay`, the recorded inputs drive it (keys other than Space and Q are ignored). When the
+    session asks, `chime` (if given) rings on the first tick of each request.
     on_tick(k) is called after each tick (tests post key events from it)."""
     pg = window.pg
     keys = key_map(pg)
@@ -269,6 +318,7 @@ def interactive(window: Window, session: Session, inputs: InputState, *,
     row = None
     last_draw = -1.0
     quit_ = False
+    asked_before = False
 
     def handle(ev: Any, now: float) -> None:
         nonlocal quit_
@@ -345,6 +395,11 @@ def interactive(window: Window, session: Session, inputs: InputState, *,
             status.last_latency_ms = meter.samples[-1] * 1e3
             status.latency = meter.stats(period)
         window.note(row)
+        if "asked" in row and bool(row["asked"][0]) and not asked_before:
+            status.requests += 1
+            if chime is not None:
+                chime.ring()
+        asked_before = "asked" in row and bool(row["asked"][0])
         if on_tick is not None:
             on_tick(session.ticks)
         if replay is not None and session.ticks >= len(replay):

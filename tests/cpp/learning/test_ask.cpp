@@ -135,7 +135,12 @@ TEST_CASE("the rule's state survives a JSON round trip: the same decisions after
     CHECK(da.ask == db.ask);
     CHECK(da.reason == db.reason);
   }
-  CHECK_THROWS_AS(b.restore_state("{}"), std::exception);
+  // A text that is not the state: std::invalid_argument saying so, and the rule unchanged.
+  const std::string before = b.state_json();
+  CHECK_THROWS_WITH_AS(b.restore_state("{}"), doctest::Contains("ask state"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(b.restore_state("not json"), doctest::Contains("ask state"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(b.restore_state(R"({"tick": "many"})"), doctest::Contains("ask state"), std::invalid_argument);
+  CHECK(b.state_json() == before);
 }
 
 TEST_CASE("bad thresholds are refused with the field's name") {

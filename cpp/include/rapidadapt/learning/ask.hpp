@@ -77,7 +77,9 @@ class AskRule {
   // The doubt above which the budget mode asks now (NaN until the window holds enough ticks).
   double doubt_threshold() const { return threshold_; }
 
-  // Everything decide() and observe() depend on, as JSON (run checkpoints), and back.
+  // Everything decide() and observe() depend on, as JSON (run checkpoints), and back. A text that
+  // is not such an object (not JSON, a key missing, a value out of range) is std::invalid_argument
+  // naming what is wrong, and the rule is left as it was.
   std::string state_json() const;
   void restore_state(const std::string& json);
 
