@@ -333,6 +333,19 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
       if (q == current_ || !mode_used_[q] || labels_[at(slot, q)] != b || (just_left && q == previous_)) continue;
       if (recalled < 0 || mode_active_[q] > mode_active_[recalled]) recalled = q;
     }
+    // Failing that, through the mirror: another mode holding b's mirror image at s's image, where
+    // the current mode holds neither and that mode has nothing at s itself (the generalizer
+    // answers so too, and the user who returns to a policy often meets its situations mirrored).
+    const int y = recalled < 0 ? image_slot(states) : -1;
+    if (y >= 0 && y != slot && labels_[at(y, current_)] < 0) {
+      const int image_b = config_.mirror[static_cast<std::size_t>(b)];
+      for (int q = 0; q < config_.modes; ++q) {
+        if (q == current_ || !mode_used_[q] || labels_[at(y, q)] != image_b || labels_[at(slot, q)] >= 0 ||
+            (just_left && q == previous_))
+          continue;
+        if (recalled < 0 || mode_active_[q] > mode_active_[recalled]) recalled = q;
+      }
+    }
     if (recalled >= 0) {
       const int routes = note_recall(k, recalled, predicted != b);
       // Where the answer was wrong, the hint asks for a recall (checked in declare_change);
@@ -417,10 +430,21 @@ bool StateLearner::same_policy(int a, int b, int at_least) const {
   // Up to one in ten shared states may disagree: the data of a new policy that reach the old
   // mode before the change is declared (and a teacher's slips) must not split one policy in two.
   // Two policies that differ where it matters disagree far more often.
+  // With the mirror, a state labelled in a whose image only b labelled (neither mode labelled the
+  // other one) is a shared state too, compared through the mirror: the two periods of one policy
+  // often meet the same situations on opposite sides (seed 12 of policy_dynamic: 4 states shared
+  // directly, 13 more through the mirror, one disagreement).
+  const std::size_t n = sensor_states_.size();
   int common = 0, disagree = 0;
   for (int s = 0; s < used_; ++s) {
     const int la = labels_[at(s, a)], lb = labels_[at(s, b)];
-    if (la >= 0 && lb >= 0) ++common, disagree += la != lb;
+    if (la >= 0 && lb >= 0) {
+      ++common, disagree += la != lb;
+    } else if (la >= 0) {
+      const int y = image_slot(&slot_states_[static_cast<std::size_t>(s) * n]);
+      if (y < 0 || y == s || labels_[at(y, a)] >= 0 || labels_[at(y, b)] < 0) continue;
+      ++common, disagree += config_.mirror[static_cast<std::size_t>(la)] != labels_[at(y, b)];
+    }
   }
   return common >= at_least && 10 * disagree <= common;
 }
@@ -652,10 +676,8 @@ void StateLearner::fit_tree(int mode, int q) const {
       // The image is the state read with the sensors reversed; where the mode labelled that state
       // itself (a self-symmetric state is its own image), the user's own label stands.
       const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
-      std::int64_t image_key = 0;
-      for (std::size_t i = 0; i < n; ++i) image_key += st[n - 1 - i] * radix_[i];
-      const int image_slot = find(image_key);
-      if (image_slot >= 0 && labels_[at(image_slot, mode)] >= 0) continue;
+      const int image = image_slot(st);
+      if (image >= 0 && labels_[at(image, mode)] >= 0) continue;
       add(st, true, mirror[l]);
     }
   }
@@ -739,6 +761,14 @@ void StateLearner::expand_tree_node(int q, int node) const {
   done.threshold = best_threshold;
   done.left = left;
   done.right = right;
+}
+
+int StateLearner::image_slot(const int* states) const {
+  if (config_.mirror.empty()) return -1;
+  const std::size_t n = sensor_states_.size();
+  std::int64_t image_key = 0;
+  for (std::size_t i = 0; i < n; ++i) image_key += states[n - 1 - i] * radix_[i];
+  return find(image_key);
 }
 
 int StateLearner::answer(const int* states, int slot, double* out, int& nearest, int& mapped) const {

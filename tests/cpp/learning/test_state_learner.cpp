@@ -131,6 +131,52 @@ TEST_CASE("a new mode that turns out to be an old policy is merged into it") {
   CHECK(l.label_in(states[half].data(), 0) == -1);
 }
 
+TEST_CASE("with the mirror, an old policy met again on the other side is recalled and merged") {
+  // a turns toward the nearer side (sensor 0 left, 2 right; level 0 nearest), b away from it:
+  // both are their own mirror images (behaviors forward, left, right; the mirror swaps the turns).
+  auto a = [](const State& s) { return s[0] == s[2] ? 0 : s[0] < s[2] ? 1 : 2; };
+  auto b = [&](const State& s) { return a(s) == 0 ? 0 : 3 - a(s); };
+  std::vector<State> left_or_ahead, right;  // right: the mirror images of the left ones
+  for (const State& s : all_states()) (s[0] > s[2] ? right : left_or_ahead).push_back(s);
+  REQUIRE(right.size() == 9);
+  for (const bool mirror : {false, true}) {
+    CAPTURE(mirror);
+    StateLearnerConfig config;
+    if (mirror) config.mirror = {0, 2, 1};
+    StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, config);
+    for (int round = 0; round < 3; ++round)
+      for (const State& s : left_or_ahead) l.observe(s.data(), a(s));
+    for (int round = 0; round < 3; ++round)
+      for (const State& s : all_states()) l.observe(s.data(), b(s));
+    REQUIRE(l.mode() == 1);
+    // a again, only where mode 0 was never taught: on the right. The contradictions of mode 1
+    // find no mode with a label there, so a new mode starts...
+    for (int round = 0; round < 3; ++round)
+      for (const State& s : right) l.observe(s.data(), a(s));
+    if (!mirror) {
+      CHECK(l.mode() == 2);  // ...and without the mirror nothing relates it to mode 0
+      CHECK(l.recall_count() == 0);
+      continue;
+    }
+    // ...but mode 0 holds the mirror image of each datum at the state's image: those hints, and
+    // the two modes sharing enough states through the mirror, recall mode 0 and fold the new
+    // mode into it.
+    CHECK(l.mode() == 0);
+    CHECK(l.recall_count() == 1);
+    CHECK(l.previous_mode() == 1);
+    int folded = 0;  // the right-hand states mode 2 learned, now in mode 0
+    for (const State& s : right) {
+      CHECK(l.label_in(s.data(), 2) == -1);  // mode 2 is freed
+      const int label = l.label_in(s.data(), 0);
+      if (label < 0) continue;
+      CHECK(label == a(s));
+      ++folded;
+    }
+    CHECK(folded >= 8);
+    for (const State& s : left_or_ahead) CHECK(l.label_in(s.data(), 0) == a(s));
+  }
+}
+
 TEST_CASE("the mapped expert learns how the new policy relates to the old one") {
   // The new policy is the old one shifted by one behavior: nearest states say little about an
   // unseen state, the map from old to new labels says everything.

@@ -23,7 +23,9 @@
 //     `change_window` observations, a change is declared (4).
 //     Recall hint: the current mode has no label at s and another mode m holds exactly b there
 //     (the most recently active such m; not the mode a change left within the last window, whose
-//     contradiction is the newer evidence). When m collected `recall_states` hints at distinct
+//     contradiction is the newer evidence); failing such an m, with the mirror, the most recently
+//     active m holding b's mirror image at s's image, where neither m holds s nor the current
+//     mode the image. When m collected `recall_states` hints at distinct
 //     states within the window where the answer was wrong, or `recall_states` hints of any kind
 //     while m and the current mode are the same policy (below), a change to m is proposed (4).
 //  4. Change: every other mode in use is scored on the surprises in the ring that the current mode
@@ -38,7 +40,8 @@
 //     qualifies, an unused mode, else the least recently active other one (cleared), becomes
 //     current: a new policy. The rings are cleared.
 //     Same policy (modes a, b): at least `merge_states` shared labelled states (1 when folding
-//     after a recall), at most one in ten of them disagreeing.
+//     after a recall), at most one in ten of them disagreeing. With the mirror, a state a labelled
+//     whose image only b labelled is shared too, compared through the mirror.
 //  5. The current mode's store of s takes b, judged by the keeping rule; its label is updated.
 //
 // posterior(s):
@@ -196,6 +199,9 @@ class StateLearner final : public Learner {
   std::size_t at(int slot, int mode) const { return static_cast<std::size_t>(slot) * static_cast<std::size_t>(config_.modes) + mode; }
   std::int64_t key_unchecked(const int* states) const;
   int find(std::int64_t key) const;  // slot or -1
+  // The slot of the mirror image of `states` (sensors reversed), or -1: no mirror configured, the
+  // image not held, or `states` its own image.
+  int image_slot(const int* states) const;
   void table_insert(std::int64_t key, int slot);
   void table_erase(std::int64_t key);
   int take_slot(std::int64_t key);  // a slot for a new key (evicts when full)
