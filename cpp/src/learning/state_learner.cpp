@@ -449,6 +449,45 @@ bool StateLearner::same_policy(int a, int b, int at_least) const {
   return common >= at_least && 10 * disagree <= common;
 }
 
+void StateLearner::drop_lag_cells(int recalled, int other) {
+  // Cells the recalled mode was taught in the lag before it was last left (the user had already
+  // changed policy; the change was not yet declared) most likely hold the policy it was left for.
+  // The lag rule of observe() clears such a cell when the user contradicts it; one the user does
+  // not visit again would answer with the other policy for good. Here, at the recall, a cell
+  // born within 2 x change_window observations before the mode was left goes when `other` (that
+  // other policy, with all it learned since) answers as the cell does and the recalled mode's own
+  // other data do not (its generalizer without the cell).
+  if (mode_left_[recalled] < 0) return;
+  const std::int64_t until = mode_left_[recalled], from = until - 2 * static_cast<std::int64_t>(config_.change_window);
+  const std::size_t n = sensor_states_.size();
+  const int m = behaviors();
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < used_; ++s) {
+    const std::size_t cell = at(s, recalled);
+    const int label = labels_[cell];
+    if (label < 0 || born_[cell] < from || born_[cell] > until) continue;
+    const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
+    int says = labels_[at(s, other)];
+    if (says < 0) {
+      if (expert_votes(st, other, 1, votes_prev_) == kNone) continue;
+      says = argmax(votes_prev_.data(), m);
+    }
+    if (says != label) continue;
+    labels_[cell] = -1;  // the recalled mode's answer without the cell (scratch set 1 refits)
+    ++labels_version_;
+    const bool alone = expert_votes(st, recalled, 1, votes_prev_) == kNone;
+    const int without = alone ? label : argmax(votes_prev_.data(), m);
+    labels_[cell] = label;
+    ++labels_version_;
+    if (without == label) continue;
+    stored_ -= stores_[cell].total();
+    stores_[cell].clear();
+    labels_[cell] = newest_[cell] = -1;
+    born_[cell] = -1;
+    ++labels_version_;
+  }
+}
+
 void StateLearner::declare_change(int hinted) {
   // Score every other mode in use on the recent surprises: where it holds a label, does it say
   // what the user did? A recall hint only stands if its mode is the best of them: a mode that
@@ -487,7 +526,11 @@ void StateLearner::declare_change(int hinted) {
     // declared too early, before the old policy was recognised): fold what it learned into the
     // old mode, free it, and keep the mode before it as the previous one. Swapping the stores
     // moves their buffers: nothing allocates.
-    if (same_policy(left, target, 1)) {
+    // A mode left that was this old policy all along is folded into it below; otherwise the mode
+    // left is the other policy, and what the recalled mode was taught in the lag may be its.
+    const bool fold = same_policy(left, target, 1);
+    if (!fold) drop_lag_cells(target, left);
+    if (fold) {
       for (int s = 0; s < used_; ++s) {  // the newer data win where the two disagree
         const std::size_t from = at(s, left), to = at(s, target);
         if (labels_[from] < 0) continue;

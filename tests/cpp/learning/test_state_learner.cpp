@@ -439,6 +439,42 @@ TEST_CASE("data taught into the old mode before a change was detected do not tri
   for (const State& s : states) CHECK(l.act(s.data()) == policy_a(s));
 }
 
+TEST_CASE("at a recall, what the old mode was taught in the lag before it was left goes, where the other policy says so") {
+  // Mode 0 learns a on states [0, 14). The user switches to b; before a change is declared, b is
+  // taught at `lag` (new to mode 0, so nothing contradicts it there: mode 0 keeps b's label).
+  // Contradictions then make mode 1, which learns b everywhere. The user returns to a where
+  // mode 0 knows it, and mode 0 is recalled without anyone visiting `lag` again.
+  const auto states = all_states();
+  for (const bool lag_taught_late : {false, true}) {
+    CAPTURE(lag_taught_late);
+    StateLearnerConfig config;
+    config.change_states = 1;  // as the policy scenarios: the return to a recalls mode 0 at once
+    config.change_window = 20;  // the lag window, 2 x 20 observations: only the lag datum is in it
+    StateLearner l(3, {3, 3, 3}, SignificanceConfig{}, config);
+    const std::size_t half = 14, lag = 16;  // a state where mode 0's nearest taught states do not say b
+    REQUIRE(policy_a(states[lag]) != policy_b(states[lag]));
+    for (int round = 0; round < 10; ++round)
+      for (std::size_t k = 0; k < half; ++k) l.observe(states[k].data(), policy_a(states[k]));
+    if (!lag_taught_late) {  // the same datum long before: born outside the lag window
+      l.observe(states[lag].data(), policy_b(states[lag]));
+      for (int round = 0; round < 60; ++round)
+        for (std::size_t k = 0; k < half; ++k) l.observe(states[k].data(), policy_a(states[k]));
+    } else {
+      l.observe(states[lag].data(), policy_b(states[lag]));
+    }
+    REQUIRE(l.label_in(states[lag].data(), 0) == policy_b(states[lag]));
+    for (int round = 0; round < 3; ++round)
+      for (const State& s : states) l.observe(s.data(), policy_b(s));
+    REQUIRE(l.mode() == 1);
+    for (std::size_t k = 0; k < half; ++k) l.observe(states[k].data(), policy_a(states[k]));
+    REQUIRE(l.mode() == 0);
+    REQUIRE(l.recall_count() == 1);
+    // taught in the lag: dropped; taught long before: a datum of mode 0's own, kept
+    CHECK(l.label_in(states[lag].data(), 0) == (lag_taught_late ? -1 : policy_b(states[lag])));
+    for (std::size_t k = 0; k < half; ++k) CHECK(l.label_in(states[k].data(), 0) == policy_a(states[k]));
+  }
+}
+
 TEST_CASE("a contradiction of data born long before the mode was left still declares a change") {
   // The lag rule only covers the change_window observations before a mode was left.
   StateLearnerConfig c;

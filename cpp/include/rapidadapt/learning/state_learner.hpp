@@ -20,7 +20,9 @@
 //  3. Contradiction: the current mode's store of s holds a datum and its label is not b. A
 //     deterministic policy never contradicts itself in a state, so this is evidence that the user
 //     changed the policy. When `change_states` distinct states were contradicted within the last
-//     `change_window` observations, a change is declared (4).
+//     `change_window` observations, a change is declared (4). Lag rule: a contradicted cell born
+//     within `change_window` observations before a change last left the current mode was taught
+//     in the lag before that change was detected; it is cleared, not taken as evidence.
 //     Recall hint: the current mode has no label at s and another mode m holds exactly b there
 //     (the most recently active such m; not the mode a change left within the last window, whose
 //     contradiction is the newer evidence); failing such an m, with the mirror, the most recently
@@ -34,7 +36,10 @@
 //     label there, its generalizer's answer counts +-1/2). A proposed m is taken if it is the same policy as the
 //     current mode, or else if it scores best with at least `recall_states`; a contradiction takes
 //     the best mode scoring above 0 (ties: the more recently active). Taking a mode in use is a
-//     recall. If the mode left is the same policy as the recalled one (it was made too early),
+//     recall. At a recall from another policy, the recalled mode's cells born within 2 x `change_window` observations
+//     before it was last left are dropped where the mode left answers as they do and the
+//     recalled mode's generalizer without them does not (lag data of the other policy).
+//     If the mode left is the same policy as the recalled one (it was made too early),
 //     its labelled cells are moved into the recalled mode (the newer data win), it is freed, and
 //     the previous mode stays; otherwise the mode left becomes the *previous* mode. If no mode
 //     qualifies, an unused mode, else the least recently active other one (cleared), becomes
@@ -202,6 +207,9 @@ class StateLearner final : public Learner {
   // The slot of the mirror image of `states` (sensors reversed), or -1: no mirror configured, the
   // image not held, or `states` its own image.
   int image_slot(const int* states) const;
+  // At a recall of `recalled`, drops its cells taught in the lag before it was last left that
+  // hold the policy of mode `other` and not its own (step 4 above).
+  void drop_lag_cells(int recalled, int other);
   void table_insert(std::int64_t key, int slot);
   void table_erase(std::int64_t key);
   int take_slot(std::int64_t key);  // a slot for a new key (evicts when full)
