@@ -136,3 +136,27 @@ def test_readme_tables_are_what_reproduce_interactive_writes(tmp_path):
     assert len(tables) == 2
     for table in tables:
         assert table in section
+
+
+def test_first_visits_late_recomputed_from_the_log_by_brute_force():
+    """new_states_late against a count that shares nothing with it: for each tick of a change's
+    last third, search every earlier tick of a period of the same policy for the same state."""
+    spec = runs.with_overrides(runs.load_spec("policy_dynamic"), seed=3)
+    result = runs.run_spec(spec)
+    got = interactive.new_states_late(result)
+    states = np.asarray(result.log["states"])
+    n = len(states)
+    ps = runs.periods(spec, n)
+    policy_of = np.full(n, "", dtype=object)
+    for p in ps:
+        policy_of[p.begin:p.end] = p.label
+    expected = []
+    for p in ps[1:]:
+        late = p.end - (p.end - p.begin) // 3
+        firsts = 0
+        for t in range(late, p.end):
+            earlier = np.flatnonzero(policy_of[:t] == p.label)
+            firsts += not (states[earlier] == states[t]).all(axis=1).any()
+        expected.append(firsts / (p.end - late))
+    assert got == pytest.approx(expected, abs=0)
+    assert len(got) == 2 and max(got) > 0  # the wanderers bring new states even late in a period

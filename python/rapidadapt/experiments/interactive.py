@@ -21,9 +21,8 @@ import numpy as np
 
 from .runs import RunResult, load_spec, periods, run_spec, scaled, with_overrides
 
-# The ask rule was built and measured on the thesis' policy setting (near/far policies, the
-# per-proposition learner, teaching throughout); on the levels scenarios with their autonomy phase
-# it is not yet tuned (issue 15 stays open), so the experiment names the _thesis scenarios.
+# The preference corridor, the two levels scenarios (the state learner) and the thesis' policy
+# pair (near/far policies, the per-proposition learner).
 SCENARIOS = ("preference_corridor", "policy_static", "policy_dynamic", "policy_static_thesis", "policy_dynamic_thesis")
 GATES = ("always", "thesis", "cba", "thrifty")
 CBA_GRID = (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.99)
@@ -85,6 +84,30 @@ def change_measures(result: RunResult) -> list[ChangeMeasure]:
         out.append(ChangeMeasure(k + 1, s.to, int(teaching[span].sum()), int(asked[span].sum()),
                                  float(asked[late].mean()) if late.stop > late.start else math.nan,
                                  wrong, int(inf.sum()), s.adaptation_s))
+    return out
+
+
+def new_states_late(result: RunResult) -> list[float]:
+    """Per user change: the share of the ticks in the period's last third on which the run meets a
+    state for the first time under that policy (not in this period before, nor in an earlier period
+    of the same policy). On an always-teach run (the user's own driving) a robot that asked once at
+    each state its current policy was not taught would ask this often there, on that trajectory:
+    what the 2 % criterion is up against."""
+    spec, log = result.spec, result.log
+    states = np.asarray(log["states"])
+    keys = [s.tobytes() for s in states]
+    out, seen = [], {}
+    ps = periods(spec, len(keys))
+    for k, p in enumerate(ps):
+        known = seen.setdefault(p.label, set())
+        late = p.end - (p.end - p.begin) // 3
+        first = 0
+        for t in range(p.begin, p.end):
+            if keys[t] not in known:
+                known.add(keys[t])
+                first += t >= late
+        if k > 0:
+            out.append(first / max(1, p.end - late))
     return out
 
 
@@ -165,7 +188,9 @@ def experiment(out: Path, seeds: Sequence[int] = (1, 2, 3, 4, 5), short: bool = 
         delayed = run_gate(base, "thesis", seeds, response_delay_s=0.5, correction=0.1)
         rows["thesis, delay 0.5 s, correction 0.1"] = summarize(delayed)
         rows["cba, delay 0.5 s, correction 0.1"] = summarize(run_gate(base, "cba", seeds, response_delay_s=0.5, correction=0.1))
-        figures["scenarios"][name] = {"rows": rows, "cba_matched_confidence": c}
+        per_run = [new_states_late(r) for r in runs["always"]]
+        firsts = [_stat([v[k] for v in per_run]) for k in range(min(len(v) for v in per_run))]
+        figures["scenarios"][name] = {"rows": rows, "cba_matched_confidence": c, "first_visits_late": firsts}
         files.append(plots_interactive.asks_beside_belief(
             {g: runs[g][0] for g in ("thesis", "cba", "thrifty")}, out / f"{name}_asks.png",
             f"{name}, seed {seeds[0]}: Bel and the robot's requests"))
@@ -191,6 +216,7 @@ def done_when(figures: Mapping[str, Any]) -> list[dict[str, Any]]:
             "late_ask_max_median": max(r["late_ask_rate_stat"][0] for r in ours),
             "wrong_ours": sum(r["wrong_stat"][0] for r in ours),
             "wrong_cba_matched": sum(r["wrong_stat"][0] for r in matched),
+            "first_visits_late_max_median": max((f[0] for f in data.get("first_visits_late", [])), default=math.nan),
         })
     return out
 
@@ -210,12 +236,15 @@ def table_markdown(figures: Mapping[str, Any]) -> str:
 
 def done_markdown(checks: Sequence[Mapping[str, Any]]) -> str:
     lines = ["| scenario | every change adapted (ours; always-teach) | demonstrations vs always-teach (≤ 25 %) | "
-             "asks in last third, worst switch (≤ 2 %) | wrong choices: ours vs CBA at matched demonstrations |",
-             "|---|---|---|---|---|"]
+             "asks in last third, worst switch (≤ 2 %) | first visits in last third, always-teach, worst switch | "
+             "wrong choices: ours vs CBA at matched demonstrations |",
+             "|---|---|---|---|---|---|"]
     for c in checks:
+        first = c.get("first_visits_late_max_median", math.nan)
         lines.append(f"| {c['scenario']} | {'yes' if c['adapted_all'] else 'no'}: {', '.join(c['adapted'])} "
                      f"({', '.join(c['always_adapted'])}) | {100 * c['demo_ratio']:.1f} % | "
-                     f"{100 * c['late_ask_max_median']:.2f} % | {c['wrong_ours']:.0f} vs {c['wrong_cba_matched']:.0f} |")
+                     f"{100 * c['late_ask_max_median']:.2f} % | {100 * first:.2f} % | "
+                     f"{c['wrong_ours']:.0f} vs {c['wrong_cba_matched']:.0f} |")
     return "\n".join(lines)
 
 

@@ -1031,7 +1031,16 @@ def interactive(ctx: Context) -> Section:
             "closest to ours), `thrifty` (ThriftyDAgger-style: doubt 1 − max Bel above its online 99 % quantile). "
             "Demonstrations: ticks with a datum; requests: ticks on which the robot asked; wrong choices: the robot's own "
             "choice (argmax Bel before the tick's datum) against what the user wants, on informative ticks (policies: "
-            "where the two policies disagree; preferences: every tick).")
+            "where the two policies disagree; preferences: every tick). *First visits*: on the always-teach runs, the "
+            "share of the last third's ticks on which the robot meets a state new to the current policy (not met in "
+            "that policy's periods before); asking once at each such state would ask that often.")
+    crowded = [(c["scenario"], c["first_visits_late_max_median"]) for c in checks
+               if c["first_visits_late_max_median"] > 0.02]
+    if crowded:
+        text += (" Where that share is above the 2 % criterion, meeting the criterion means leaving at least part of "
+                 "those states to the learner's generalizer, unasked: " +
+                 ", ".join(f"{name}: {100 * v:.2f} % of the ticks, so at least {100 * (1 - 0.02 / v):.0f} % of them"
+                           for name, v in crowded) + ".")
     return Section("interactive", "The robot that asks (thesis 5.3.1, issue 15)", [], figures, files, text,
                    "interactive: " + "; ".join(f"{c['scenario']} demos {100 * c['demo_ratio']:.1f} % of always-teach, "
                                                f"adapted {', '.join(c['adapted'])}" for c in checks), table)
