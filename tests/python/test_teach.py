@@ -373,6 +373,12 @@ def _answers_when_asked(spec, policy="avoid"):
     return s
 
 
+def ts_summary(session):
+    from rapidadapt.teach import session as ts
+
+    return ts.summary(session, "test")
+
+
 def test_a_person_who_answers_only_when_asked_teaches_avoid(tmp_path):
     spec = {**_spec(duration_s=120), "ask": {"gate": "thesis"}}
     s = _answers_when_asked(spec)
@@ -398,12 +404,6 @@ def test_a_person_who_answers_only_when_asked_teaches_avoid(tmp_path):
     assert (out / "log.csv").read_bytes() == (rec / "log.csv").read_bytes()
     assert {"asked", "ask_reason"} <= set(runs.read_log_csv(out / "log.csv"))
     assert (out / "learner.ask.json").read_text() == (rec / "learner.ask.json").read_text()
-
-
-def ts_summary(session):
-    from rapidadapt.teach import session as ts
-
-    return ts.summary(session, "test")
 
 
 def test_a_resumed_session_asks_as_the_saved_rule_would(tmp_path, capsys):

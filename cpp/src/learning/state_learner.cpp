@@ -328,24 +328,25 @@ const LearnerVerdict& StateLearner::observe(const int* states, int b) {
     // undo it.
     const bool just_left = change_count_ > 0 && tick_ - changes_[static_cast<std::size_t>(change_count_ - 1) % kChangeHistory] <
                                                      config_.change_window;
-    int recalled = -1;
-    for (int q = 0; q < config_.modes; ++q) {
-      if (q == current_ || !mode_used_[q] || labels_[at(slot, q)] != b || (just_left && q == previous_)) continue;
-      if (recalled < 0 || mode_active_[q] > mode_active_[recalled]) recalled = q;
-    }
+    // The most recently active such mode holding `label` at slot `where` (and, with `empty` >= 0,
+    // nothing at slot `empty`).
+    auto holding = [&](int where, int label, int empty) {
+      int found = -1;
+      for (int q = 0; q < config_.modes; ++q) {
+        if (q == current_ || !mode_used_[q] || labels_[at(where, q)] != label || (just_left && q == previous_) ||
+            (empty >= 0 && labels_[at(empty, q)] >= 0))
+          continue;
+        if (found < 0 || mode_active_[q] > mode_active_[found]) found = q;
+      }
+      return found;
+    };
+    int recalled = holding(slot, b, -1);
     // Failing that, through the mirror: another mode holding b's mirror image at s's image, where
     // the current mode holds neither and that mode has nothing at s itself (the generalizer
     // answers so too, and the user who returns to a policy often meets its situations mirrored).
     const int y = recalled < 0 ? image_slot(states) : -1;
-    if (y >= 0 && y != slot && labels_[at(y, current_)] < 0) {
-      const int image_b = config_.mirror[static_cast<std::size_t>(b)];
-      for (int q = 0; q < config_.modes; ++q) {
-        if (q == current_ || !mode_used_[q] || labels_[at(y, q)] != image_b || labels_[at(slot, q)] >= 0 ||
-            (just_left && q == previous_))
-          continue;
-        if (recalled < 0 || mode_active_[q] > mode_active_[recalled]) recalled = q;
-      }
-    }
+    if (y >= 0 && y != slot && labels_[at(y, current_)] < 0)
+      recalled = holding(y, config_.mirror[static_cast<std::size_t>(b)], slot);
     if (recalled >= 0) {
       const int routes = note_recall(k, recalled, predicted != b);
       // Where the answer was wrong, the hint asks for a recall (checked in declare_change);
@@ -432,8 +433,7 @@ bool StateLearner::same_policy(int a, int b, int at_least) const {
   // Two policies that differ where it matters disagree far more often.
   // With the mirror, a state labelled in a whose image only b labelled (neither mode labelled the
   // other one) is a shared state too, compared through the mirror: the two periods of one policy
-  // often meet the same situations on opposite sides (seed 12 of policy_dynamic: 4 states shared
-  // directly, 13 more through the mirror, one disagreement).
+  // often meet the same situations on opposite sides (design.md §4.11).
   const std::size_t n = sensor_states_.size();
   int common = 0, disagree = 0;
   for (int s = 0; s < used_; ++s) {
@@ -449,6 +449,13 @@ bool StateLearner::same_policy(int a, int b, int at_least) const {
   return common >= at_least && 10 * disagree <= common;
 }
 
+int StateLearner::mode_answer(int mode, int slot, const int* states) const {
+  const int label = labels_[at(slot, mode)];
+  if (label >= 0) return label;
+  if (expert_votes(states, mode, 1, votes_prev_) == std::numeric_limits<double>::infinity()) return -1;
+  return argmax(votes_prev_.data(), behaviors());
+}
+
 void StateLearner::drop_lag_cells(int recalled, int other) {
   // Cells the recalled mode was taught in the lag before it was last left (the user had already
   // changed policy; the change was not yet declared) most likely hold the policy it was left for.
@@ -460,26 +467,18 @@ void StateLearner::drop_lag_cells(int recalled, int other) {
   if (mode_left_[recalled] < 0) return;
   const std::int64_t until = mode_left_[recalled], from = until - 2 * static_cast<std::int64_t>(config_.change_window);
   const std::size_t n = sensor_states_.size();
-  const int m = behaviors();
-  constexpr double kNone = std::numeric_limits<double>::infinity();
   for (int s = 0; s < used_; ++s) {
     const std::size_t cell = at(s, recalled);
     const int label = labels_[cell];
     if (label < 0 || born_[cell] < from || born_[cell] > until) continue;
     const int* st = &slot_states_[static_cast<std::size_t>(s) * n];
-    int says = labels_[at(s, other)];
-    if (says < 0) {
-      if (expert_votes(st, other, 1, votes_prev_) == kNone) continue;
-      says = argmax(votes_prev_.data(), m);
-    }
-    if (says != label) continue;
+    if (mode_answer(other, s, st) != label) continue;
     labels_[cell] = -1;  // the recalled mode's answer without the cell (scratch set 1 refits)
     ++labels_version_;
-    const bool alone = expert_votes(st, recalled, 1, votes_prev_) == kNone;
-    const int without = alone ? label : argmax(votes_prev_.data(), m);
+    const int without = mode_answer(recalled, s, st);
     labels_[cell] = label;
     ++labels_version_;
-    if (without == label) continue;
+    if (without == label || without < 0) continue;  // < 0: the cell was all it knew
     stored_ -= stores_[cell].total();
     stores_[cell].clear();
     labels_[cell] = newest_[cell] = -1;
@@ -526,11 +525,7 @@ void StateLearner::declare_change(int hinted) {
     // declared too early, before the old policy was recognised): fold what it learned into the
     // old mode, free it, and keep the mode before it as the previous one. Swapping the stores
     // moves their buffers: nothing allocates.
-    // A mode left that was this old policy all along is folded into it below; otherwise the mode
-    // left is the other policy, and what the recalled mode was taught in the lag may be its.
-    const bool fold = same_policy(left, target, 1);
-    if (!fold) drop_lag_cells(target, left);
-    if (fold) {
+    if (same_policy(left, target, 1)) {
       for (int s = 0; s < used_; ++s) {  // the newer data win where the two disagree
         const std::size_t from = at(s, left), to = at(s, target);
         if (labels_[from] < 0) continue;
@@ -544,7 +539,8 @@ void StateLearner::declare_change(int hinted) {
       clear_mode(left);
       mode_used_[left] = 0;
       previous_ = before_left == target ? -1 : before_left;
-    } else {
+    } else {  // the mode left is the other policy: what the recalled one was taught in the lag may be its
+      drop_lag_cells(target, left);
       previous_ = left;
     }
   } else {  // a new policy: an unused mode, else the least recently active one, cleared

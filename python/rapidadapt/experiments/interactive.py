@@ -26,6 +26,7 @@ from .runs import RunResult, load_spec, periods, run_spec, scaled, with_override
 SCENARIOS = ("preference_corridor", "policy_static", "policy_dynamic", "policy_static_thesis", "policy_dynamic_thesis")
 GATES = ("always", "thesis", "cba", "thrifty")
 CBA_GRID = (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.99)
+LATE_ASK_LIMIT = 0.02  # issue 15: asks in the last third of each period, at most this share of its ticks
 
 
 def asking_spec(spec: Mapping[str, Any], gate: str, *, response_delay_s: float = 0.0, correction: float = 0.0,

@@ -1035,11 +1035,11 @@ def interactive(ctx: Context) -> Section:
             "share of the last third's ticks on which the robot meets a state new to the current policy (not met in "
             "that policy's periods before); asking once at each such state would ask that often.")
     crowded = [(c["scenario"], c["first_visits_late_max_median"]) for c in checks
-               if c["first_visits_late_max_median"] > 0.02]
+               if c["first_visits_late_max_median"] > experiment.LATE_ASK_LIMIT]
     if crowded:
         text += (" Where that share is above the 2 % criterion, meeting the criterion means leaving at least part of "
                  "those states to the learner's generalizer, unasked: " +
-                 ", ".join(f"{name}: {100 * v:.2f} % of the ticks, so at least {100 * (1 - 0.02 / v):.0f} % of them"
+                 ", ".join(f"{name}: {100 * v:.2f} % of the ticks, so at least {100 * (1 - experiment.LATE_ASK_LIMIT / v):.0f} % of them"
                            for name, v in crowded) + ".")
     return Section("interactive", "The robot that asks (thesis 5.3.1, issue 15)", [], figures, files, text,
                    "interactive: " + "; ".join(f"{c['scenario']} demos {100 * c['demo_ratio']:.1f} % of always-teach, "

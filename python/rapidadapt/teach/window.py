@@ -395,11 +395,12 @@ def interactive(window: Window, session: Session, inputs: InputState, *,
             status.last_latency_ms = meter.samples[-1] * 1e3
             status.latency = meter.stats(period)
         window.note(row)
-        if "asked" in row and bool(row["asked"][0]) and not asked_before:
+        asking = "asked" in row and bool(row["asked"][0])
+        if asking and not asked_before:  # a request starts
             status.requests += 1
             if chime is not None:
                 chime.ring()
-        asked_before = "asked" in row and bool(row["asked"][0])
+        asked_before = asking
         if on_tick is not None:
             on_tick(session.ticks)
         if replay is not None and session.ticks >= len(replay):

@@ -207,6 +207,9 @@ class StateLearner final : public Learner {
   // The slot of the mirror image of `states` (sensors reversed), or -1: no mirror configured, the
   // image not held, or `states` its own image.
   int image_slot(const int* states) const;
+  // The answer of `mode` at the state of `slot` (`states`): its label, else its generalizer's
+  // (scratch set 1); -1 when the mode knows nothing.
+  int mode_answer(int mode, int slot, const int* states) const;
   // At a recall of `recalled`, drops its cells taught in the lag before it was last left that
   // hold the policy of mode `other` and not its own (step 4 above).
   void drop_lag_cells(int recalled, int other);
