@@ -176,7 +176,10 @@ def tick_rows(cfg) -> list[dict]:
         shares = inclusive_shares([exe, scenario, "--duration", str(cfg["tick_seconds"]), "--no-progress"], cfg["tick_hz"])
         whole = shares.get(TICK_PARTS[0][1])
         if not whole:
-            raise SystemExit(f"bench_profile: no samples in ControlLoop::tick for {scenario}")
+            named = any(not sym.startswith("0x") for sym in shares if "rapidadapt" in sym)
+            raise SystemExit(f"bench_profile: no samples in ControlLoop::tick for {scenario}" +
+                             ("" if named else f" ({exe} shows no rapidadapt symbols: is it stripped? "
+                                               "set RAPIDADAPT_RUN to an unstripped build)"))
         name = f"profile of the full control tick, {scenario}, rapidadapt-run (perf call graphs: share of the tick)"
         rows.append(row(name, "the tick, timed without the profiler", "us", us,
                         note=f"{cfg['tick_seconds']:g} s simulated; the tick is {whole:.0f} % of the run's samples"))
