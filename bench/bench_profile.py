@@ -41,9 +41,8 @@ from protocol import median, parse_args, row, write_rows  # noqa: E402
 FULL = dict(tick_seconds=3000.0, tick_blocks=3, conf_rows=4000, conf_callgrind_reps=5, conf_blocks=7, conf_repeats=200,
             poly_n=10_000, poly_rows=400, poly_repeats=5, poly_blocks=5, agrum_rows=400,
             grow_sizes=(250, 16_000), grow_variables=4_000_000, perf_hz=10_000, tick_hz=5000, poly_perf_loops=200)
-# Quick: 3000 s simulated at 2 kHz gives the run about 740 samples, about 90 % of them in the tick.
-# At 300 s and 1 kHz it had about 60, the tick's share swung from 44 to 70 % between runs, and in
-# one CI run no sample unwound to the tick at all.
+# Quick: 3000 s simulated at 2 kHz gives the run about 740 samples, about 90 % of them in the tick;
+# at 300 s and 1 kHz it had about 60, and the tick's share swung from 44 to 70 % between runs.
 QUICK = dict(tick_seconds=3000.0, tick_blocks=1, conf_rows=200, conf_callgrind_reps=1, conf_blocks=2, conf_repeats=5,
              poly_n=300, poly_rows=10, poly_repeats=1, poly_blocks=1, agrum_rows=10,
              grow_sizes=(250, 1000), grow_variables=4000, perf_hz=2000, tick_hz=2000, poly_perf_loops=5)
